@@ -1,0 +1,17 @@
+"""Exception classes of seatmodel."""
+
+
+class SeatModelError(Exception):
+    """Base class of every error seatmodel raises on purpose."""
+
+
+class ModelBuildError(SeatModelError):
+    """The MJCF scene could not be generated or compiled."""
+
+
+class SimulationError(SeatModelError):
+    """The physics became invalid (non-finite state, instability)."""
+
+
+class FmuError(SeatModelError):
+    """An FMU call failed; the message carries the FMU's log."""
