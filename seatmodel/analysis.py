@@ -32,7 +32,7 @@ __all__ = [
     "third_octave_bands",
 ]
 
-#: Default Welch segment length (s): 0.05 Hz resolution, 5 averages from 60 s at 50 % overlap.
+#: Default Welch segment length (s): 0.05 Hz resolution; 9 averages from 60 s at 75 % overlap.
 DEFAULT_SEGMENT_S = 20.0
 
 #: Nominal (preferred) one-third-octave centre frequencies of IEC 61260-1 (base 10) for one
@@ -87,10 +87,17 @@ def transmissibility(x: Any, y: Any, fs: float, nperseg: int | None = None, *,
     input.
 
     Default segments (``nperseg=None``): 20 s (``round(20 * fs)`` samples), Hann window,
-    50 % overlap. For the reference experiments (0.1-12 Hz, 60 s records) this gives a
-    frequency resolution of 0.05 Hz, several bins per octave even at 0.1 Hz, and about 5
-    averages, enough for a stable coherence. For records shorter than 40 s the segment is
-    half the record (3 averages).
+    75 % overlap (``noverlap=None`` means ``3 * nperseg // 4`` here, not scipy's 50 %). For
+    the reference experiments (0.1-12 Hz, 60 s records) this gives 0.05 Hz resolution
+    (several bins per octave even at 0.1 Hz) and 9 overlapping averages (about 5
+    independent ones), enough for a stable coherence. The overlap matters: with a
+    random-phase multisine the window's main lobe (+-0.1 Hz) mixes neighbouring lines
+    with random phases, and near a resonance this shows up as a random error of H1;
+    measured on base-excited 1-DOF / 2-DOF systems with damping ratio 0.25-0.33
+    (``tests/test_analysis.py``, 4 seeds) it is at most 1.5 % / 0.8 degree with 75 %
+    overlap against 2.0 % / 1.3 degree with 50 %; for damping 0.13 it reaches 3-4 %, so
+    lightly damped systems need longer records. Records shorter than 40 s use half the
+    record per segment.
 
     Parameters
     ----------
@@ -104,7 +111,7 @@ def transmissibility(x: Any, y: Any, fs: float, nperseg: int | None = None, *,
     nperseg : int, optional
         Segment length in samples.
     noverlap, window, detrend
-        As in ``scipy.signal.welch`` (``noverlap`` default ``nperseg // 2``).
+        As in ``scipy.signal.welch``, except that ``noverlap`` defaults to ``3 * nperseg // 4``.
     axis : int
         Time axis of ``y``.
 
@@ -114,7 +121,8 @@ def transmissibility(x: Any, y: Any, fs: float, nperseg: int | None = None, *,
         Frequencies in Hz.
     H : ndarray of complex
         Frequency response, output units per input unit, shape of ``y`` with the time axis
-        replaced by frequency.
+        replaced by frequency. NaN where the input has no power (``Pxx`` below 1e-12 of
+        its maximum, e.g. outside the excited band), as is the coherence there.
     coherence : ndarray
         Magnitude-squared coherence in [0, 1], same shape as ``H``.
 
@@ -144,6 +152,10 @@ def transmissibility(x: Any, y: Any, fs: float, nperseg: int | None = None, *,
     if ya.shape[-1] != n:
         raise ValueError(f"mismatched lengths: x has {n} samples, y has {ya.shape[-1]} along axis {axis}")
     nper = _segment(n, fs, nperseg)
+    if noverlap is None:
+        noverlap = 3 * nper // 4
+    if not np.any(xa != xa[0]):
+        raise ValueError("x has no power (constant signal): transmissibility undefined")
     kw = dict(fs=fs, window=window, nperseg=nper, noverlap=noverlap, detrend=detrend)
     f, pxx = signal.welch(xa, **kw)
     _, pxy = signal.csd(xa, ya, **kw)
@@ -152,7 +164,7 @@ def transmissibility(x: Any, y: Any, fs: float, nperseg: int | None = None, *,
         raise ValueError("x has no power (constant signal): transmissibility undefined")
     with np.errstate(divide="ignore", invalid="ignore"):
         h = pxy / pxx
-    tiny = pxx <= 1e-30 * pxx.max()
+    tiny = pxx <= 1e-12 * pxx.max()
     h = np.where(tiny, np.nan, h)
     coh = np.where(tiny, np.nan, coh)
     return f, np.moveaxis(h, -1, axis), np.moveaxis(coh, -1, axis)
