@@ -343,11 +343,11 @@ def weight(x: Any, fs: float, name: str, axis: int = -1, oversample: int = 8) ->
     filter at ``fs``.
 
     Measured accuracy of the whole chain with the default ``oversample=8`` (frequency
-    response from an impulse, compared with :func:`response` where |W| > 1 % of its
-    maximum, 0.2 Hz .. fs/4): within 0.2 % in magnitude and 1 degree in phase for fs = 100
-    and 200 Hz and within 0.75 % and 0.2 degree for fs = 1000 Hz (Wk, Wd, Wc, We, Wj, Wb);
-    Wf within 1.2 %. A sine at each third-octave 0.5..40 Hz at fs = 1000 Hz reproduces
-    |response| within 0.1 % (``tests/test_iso2631.py``).
+    response from an impulse, compared with :func:`response`, 0.2 Hz .. fs/4): Wk, Wd, Wc,
+    We, Wj, Wb within 0.3 % in magnitude and 1.1 degree in phase at fs = 100 and 200 Hz,
+    within 0.75 % and 0.2 degree at fs = 1000 Hz; Wf within 1.2 % where it is above
+    1e-3. A unit sine at each third-octave frequency 0.5..40 Hz at fs = 1000 Hz reproduces
+    |response| within 0.13 % (0.4 % with ``oversample=1``); see ``tests/test_iso2631.py``.
 
     The up-sampling FIR looks about 10 samples ahead, so the output is not strictly causal
     (irrelevant for r.m.s., MTVV and VDV). Discard the first seconds (several times
