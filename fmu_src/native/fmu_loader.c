@@ -112,6 +112,18 @@ static int category_enabled(const Inst *w, fmi2String category)
     return 0;
 }
 
+/* The logger's message is a printf format: pass text as a format with '%' doubled, so
+   hosts that format it and hosts that print it verbatim both show the text. */
+static void escape_percent(const char *msg, char *out, size_t n)
+{
+    size_t k = 0;
+    for (const char *p = msg ? msg : ""; *p && k + 2 < n; ++p) {
+        if (*p == '%') out[k++] = '%';
+        out[k++] = *p;
+    }
+    out[k] = 0;
+}
+
 /* Logger given to pythonfmu: it passes the message as the format string, no arguments. */
 static void wrap_logger(fmi2ComponentEnvironment env, fmi2String instance, fmi2Status status,
                         fmi2String category, fmi2String message, ...)
@@ -121,8 +133,9 @@ static void wrap_logger(fmi2ComponentEnvironment env, fmi2String instance, fmi2S
     if (status != fmi2Pending && status > w->worst) w->worst = status;
     if (status >= fmi2Warning || category_enabled(w, category)) {
         const char *cat = category ? category : "logAll";
-        w->host_logger(w->host_env, instance ? instance : w->name, status, cat, "%s",
-                       message ? message : "");
+        char buf[8192];
+        escape_percent(message, buf, sizeof buf);
+        w->host_logger(w->host_env, instance ? instance : w->name, status, cat, buf);
     }
 }
 
@@ -135,8 +148,10 @@ static void own_log(const fmi2CallbackFunctions *f, fmi2String instance, fmi2Sta
     vsnprintf(buf, sizeof buf, fmt, ap);
     va_end(ap);
     if (f && f->logger) {
+        char esc[8192];
+        escape_percent(buf, esc, sizeof esc);
         f->logger(f->componentEnvironment, instance ? instance : "", status,
-                  status >= fmi2Error ? "logStatusError" : "logAll", "%s", buf);
+                  status >= fmi2Error ? "logStatusError" : "logAll", esc);
     } else {
         fprintf(stderr, "%s\n", buf);
     }
@@ -144,8 +159,10 @@ static void own_log(const fmi2CallbackFunctions *f, fmi2String instance, fmi2Sta
 
 static void inst_log(Inst *w, fmi2Status status, const char *msg)
 {
+    char esc[8192];
+    escape_percent(msg, esc, sizeof esc);
     w->host_logger(w->host_env, w->name, status,
-                   status >= fmi2Error ? "logStatusError" : "logAll", "%s", msg);
+                   status >= fmi2Error ? "logStatusError" : "logAll", esc);
 }
 
 /* ------------------------------------------------------------------ paths */

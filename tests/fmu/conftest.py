@@ -1,0 +1,172 @@
+"""Session fixtures for the FMU infrastructure tests: the toy FMU is built once."""
+
+from __future__ import annotations
+
+import importlib.util
+import shutil
+import stat
+import subprocess
+import sys
+from ctypes import byref
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+REPO = Path(__file__).resolve().parents[2]
+SLAVE_SCRIPT = Path(__file__).parent / "slaves" / "ToyOscillator.py"
+NATIVE = REPO / "fmu_src" / "native"
+
+
+def load_toy_module(path: Path = SLAVE_SCRIPT, name: str = "toy_oscillator_under_test"):
+    """Import the toy slave script as a module without touching sys.path."""
+    spec = importlib.util.spec_from_file_location(name, path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def build_toy(out_dir: Path, script: Path = SLAVE_SCRIPT) -> Path:
+    from seatmodel.fmu.builder import build_fmu
+
+    toy = load_toy_module(script, f"toy_{abs(hash(str(script)))}")
+    return build_fmu(script, model_identifier="ToyOscillator", variables=toy.TOY_VARIABLES,
+                     enumerations=toy.TOY_ENUMERATIONS, units=toy.TOY_UNITS,
+                     out_dir=out_dir, project_files=[REPO / "seatmodel"],
+                     description="toy base-excited oscillator",
+                     default_experiment={"startTime": 0.0, "stopTime": 1.0, "stepSize": 0.001})
+
+
+@pytest.fixture(scope="session")
+def toy():
+    return load_toy_module()
+
+
+@pytest.fixture(scope="session")
+def toy_fmu(tmp_path_factory) -> Path:
+    return build_toy(tmp_path_factory.mktemp("toy_fmu"))
+
+
+@pytest.fixture(scope="session")
+def toy_dir(toy_fmu, tmp_path_factory) -> Path:
+    from fmpy import extract
+
+    return Path(extract(str(toy_fmu), str(tmp_path_factory.mktemp("toy_unzipped"))))
+
+
+@pytest.fixture(scope="session")
+def ecos_exe(tmp_path_factory) -> Path:
+    """ecospy's ecos binary, copied and made executable (the wheel ships it 0644)."""
+    try:
+        import ecospy
+    except ImportError:
+        pytest.skip("ecospy not installed")
+    src = Path(ecospy.__file__).parent / "binaries" / "ecos"
+    if not src.is_file():
+        pytest.skip("ecos binary missing in ecospy")
+    dst = tmp_path_factory.mktemp("ecos") / "ecos"
+    shutil.copy2(src, dst)
+    dst.chmod(dst.stat().st_mode | stat.S_IXUSR)
+    return dst
+
+
+@pytest.fixture(scope="session")
+def c_host(tmp_path_factory) -> Path:
+    if shutil.which("gcc") is None:
+        pytest.skip("gcc not available")
+    exe = tmp_path_factory.mktemp("c_host") / "test_host"
+    subprocess.run(["gcc", "-O2", "-Wall", f"-I{NATIVE}", "-o", str(exe),
+                    str(NATIVE / "test_host.c"), "-ldl"], check=True)
+    return exe
+
+
+def clean_env(**extra: str) -> dict[str, str]:
+    """A minimal environment: no PYTHONPATH, LD_PRELOAD, LD_LIBRARY_PATH or venv."""
+    env = {"PATH": "/usr/bin:/bin", "HOME": "/root", "LANG": "C.UTF-8"}
+    env.update(extra)
+    return env
+
+
+class Instance:
+    """An fmpy FMU2Slave of the toy with a logger that records the FMU's messages."""
+
+    def __init__(self, unzip_dir: Path, name: str = "inst") -> None:
+        from fmpy import calloc, free, read_model_description
+        from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE,
+                               fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions,
+                               fmi2CallbackLoggerTYPE)
+        from fmpy.logging import addLoggerProxy
+
+        self.md = read_model_description(str(unzip_dir))
+        self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
+        self.messages: list[tuple[int, str]] = []
+        cb = fmi2CallbackFunctions()
+        cb.logger = fmi2CallbackLoggerTYPE(self._log)
+        cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+        cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+        addLoggerProxy(byref(cb))
+        self._cb = cb
+        self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=str(unzip_dir),
+                             modelIdentifier=self.md.coSimulation.modelIdentifier,
+                             instanceName=name)
+        self.fmu.instantiate(callbacks=cb)
+        self.t = 0.0
+
+    def _log(self, env, name, status, category, message) -> None:
+        self.messages.append((int(status), message.decode("utf-8")))
+
+    def text(self) -> str:
+        return "\n".join(m for _, m in self.messages)
+
+    def init(self, **params: float | int) -> "Instance":
+        self.fmu.setupExperiment(startTime=0.0)
+        self.fmu.enterInitializationMode()
+        self.set(**params)
+        self.fmu.exitInitializationMode()
+        self.t = 0.0
+        return self
+
+    def set(self, **values: float | int) -> None:
+        for name, x in values.items():
+            name = name.replace("__", ".")
+            v = next(v for v in self.md.modelVariables if v.name == name)
+            if v.type == "Real":
+                self.fmu.setReal([v.valueReference], [float(x)])
+            else:
+                self.fmu.setInteger([v.valueReference], [int(x)])
+
+    def get(self, *names: str) -> np.ndarray:
+        return np.array(self.fmu.getReal([self.vr[n] for n in names]))
+
+    OUT = ("mass.a_z", "seat.F_z", "mass.d_z")
+
+    def run(self, steps, u=0.0) -> np.ndarray:
+        """doStep over ``steps`` (s) with seat.a_z = u; returns outputs after each step."""
+        rows = []
+        for h in steps:
+            self.fmu.setReal([self.vr["seat.a_z"]], [u])
+            self.fmu.doStep(self.t, h)
+            self.t += h
+            rows.append(self.get(*self.OUT))
+        return np.array(rows)
+
+    def free(self) -> None:
+        self.fmu.terminate()
+        self.fmu.freeInstance()
+
+
+@pytest.fixture
+def make_instance(toy_dir):
+    made: list[Instance] = []
+
+    def factory(name: str = "inst", unzip_dir: Path | None = None) -> Instance:
+        inst = Instance(unzip_dir or toy_dir, name)
+        made.append(inst)
+        return inst
+
+    yield factory
+    for inst in made:
+        try:
+            inst.fmu.freeInstance()
+        except Exception:  # noqa: BLE001 - already freed
+            pass

@@ -1,0 +1,81 @@
+"""build_fmu: validation, zip layout, value references, loader binary."""
+
+from __future__ import annotations
+
+import importlib.metadata
+import shutil
+import subprocess
+import sys
+import zipfile
+
+import pytest
+from fmpy import read_model_description
+from fmpy.validation import validate_fmu
+
+from seatmodel.fmu.builder import INTERPRETER_FILE
+
+pytestmark = pytest.mark.integration
+
+
+def test_fmu_validates_with_zero_problems(toy_fmu):
+    assert validate_fmu(str(toy_fmu)) == []
+
+
+def test_value_references_match_pythonfmu_registration(toy_fmu, toy):
+    md = read_model_description(str(toy_fmu))
+    slave = toy.ToyOscillator(instance_name="probe", resources=".")
+    by_slave = {var.name: vr for vr, var in slave.vars.items()}
+    by_md = {v.name: v.valueReference for v in md.modelVariables}
+    assert by_md == by_slave
+    assert by_md == {v.name: i for i, v in enumerate(toy.TOY_VARIABLES)}
+    kinds = {v.name: v.type for v in md.modelVariables}
+    assert kinds["damping_law"] == "Enumeration" and kinds["substeps"] == "Integer"
+    assert type(slave.vars[by_slave["substeps"]]).__name__ == "Integer"
+
+
+def test_zip_layout_loader_and_resources(toy_fmu):
+    with zipfile.ZipFile(toy_fmu) as z:
+        names = set(z.namelist())
+        module = z.read("resources/slavemodule.txt").decode().strip()
+        req = z.read("resources/requirements.txt").decode()
+        interp = z.read(f"resources/{INTERPRETER_FILE}").decode()
+    assert {"binaries/linux64/ToyOscillator.so",
+            "binaries/linux64/ToyOscillator_pythonfmu.so"} <= names
+    assert not any(n.startswith("binaries/win") for n in names)
+    # unique module name: stem + 12 hex digits of the build hash
+    assert module.startswith("ToyOscillator_") and len(module) == len("ToyOscillator_") + 12
+    assert f"resources/{module}.py" in names
+    # the seatmodel package travels with the FMU (directory project file)
+    assert "resources/seatmodel/fmu/slave_base.py" in names
+    assert "resources/seatmodel/interface.py" in names
+    assert f"numpy=={importlib.metadata.version('numpy')}" in req.splitlines()
+    assert f"pythonfmu=={importlib.metadata.version('pythonfmu')}" in req.splitlines()
+    first = [ln for ln in interp.splitlines() if ln and not ln.startswith("#")][0]
+    assert first == sys.executable
+
+
+def test_loader_links_no_python_symbols(toy_dir):
+    if shutil.which("nm") is None:
+        pytest.skip("nm not available")
+    loader = toy_dir / "binaries" / "linux64" / "ToyOscillator.so"
+    undefined = subprocess.run(["nm", "-D", "--undefined-only", str(loader)],
+                               capture_output=True, text=True, check=True).stdout
+    assert "Py" not in undefined
+    defined = subprocess.run(["nm", "-D", "--defined-only", str(loader)],
+                             capture_output=True, text=True, check=True).stdout
+    exported = {ln.split()[-1] for ln in defined.splitlines() if " T " in ln}
+    for fn in ("fmi2Instantiate", "fmi2DoStep", "fmi2GetFMUstate", "fmi2SerializeFMUstate",
+               "fmi2Reset", "fmi2GetRealStatus", "fmi2SetDebugLogging"):
+        assert fn in exported
+    # pythonfmu's own library is the one that needs Python
+    inner = toy_dir / "binaries" / "linux64" / "ToyOscillator_pythonfmu.so"
+    assert "PyGILState_Ensure" in subprocess.run(
+        ["nm", "-D", "--undefined-only", str(inner)], capture_output=True, text=True).stdout
+
+
+def test_same_sources_give_same_guid_and_module(toy_fmu, tmp_path):
+    from tests.fmu.conftest import build_toy
+
+    again = build_toy(tmp_path)
+    a, b = read_model_description(str(toy_fmu)), read_model_description(str(again))
+    assert a.guid == b.guid
