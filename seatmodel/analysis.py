@@ -150,7 +150,8 @@ def transmissibility(x: Any, y: Any, fs: float, nperseg: int | None = None, *,
     ya = np.moveaxis(ya, axis, -1)
     n = xa.size
     if ya.shape[-1] != n:
-        raise ValueError(f"mismatched lengths: x has {n} samples, y has {ya.shape[-1]} along axis {axis}")
+        raise ValueError(f"mismatched lengths: x has {n} samples, "
+                         f"y has {ya.shape[-1]} along axis {axis}")
     nper = _segment(n, fs, nperseg)
     if noverlap is None:
         noverlap = 3 * nper // 4
@@ -356,7 +357,8 @@ def third_octave_centres(f_lo: float, f_hi: float) -> tuple[np.ndarray, np.ndarr
     n_hi = math.ceil(10 * math.log10(f_hi / 1000.0)) + 1
     ns = np.arange(n_lo, n_hi + 1)
     exact = 1000.0 * 10.0 ** (ns / 10.0)
-    nominal = np.array([_NOMINAL_DECADE[int(n % 10)] * 10.0 ** (3 + (n - n % 10) // 10) for n in ns])
+    nominal = np.array([_NOMINAL_DECADE[int(n % 10)] * 10.0 ** (3 + (n - n % 10) // 10)
+                        for n in ns])
     keep = (nominal >= f_lo * (1 - 1e-9)) & (nominal <= f_hi * (1 + 1e-9))
     return nominal[keep], exact[keep]
 

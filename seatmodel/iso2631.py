@@ -37,6 +37,8 @@ __all__ = [
     "MULTIPLYING_FACTORS",
     "COMFORT_REACTIONS",
     "CREST_FACTOR_LIMIT",
+    "MTVV_RATIO_LIMIT",
+    "VDV_RATIO_LIMIT",
     "response",
     "weighting_sos",
     "weight",
@@ -92,7 +94,8 @@ class WeightingParams:
         if not (self.f1_hz < self.f2_hz):
             raise ValueError(f"WeightingParams {self.name}: need f1_hz < f2_hz")
         if math.isinf(self.f5_hz) != math.isinf(self.f6_hz):
-            raise ValueError(f"WeightingParams {self.name}: f5_hz and f6_hz must both be finite or both inf")
+            raise ValueError(f"WeightingParams {self.name}: f5_hz and f6_hz must both be "
+                             "finite or both inf")
 
 
 _SRC_2631 = ("ISO 2631-1:1997 Annex A Table A.1 / ISO 8041; copied from "
@@ -132,7 +135,8 @@ WEIGHTINGS: Mapping[str, WeightingParams] = MappingProxyType({
 #: of the 1997 edition: 7.2.3 health, 8.2.2 comfort of seated persons).
 #: (purpose, position) -> ((axis, weighting, k), ...). Units of k: 1 for linear axes,
 #: m/rad for seat rotation (rad/s2 in, m/s2 out).
-MULTIPLYING_FACTORS: Mapping[tuple[str, str], tuple[tuple[str, str, float], ...]] = MappingProxyType({
+_FactorRow = tuple[tuple[str, str, float], ...]
+MULTIPLYING_FACTORS: Mapping[tuple[str, str], _FactorRow] = MappingProxyType({
     ("comfort", "seat"): (("x", "Wd", 1.0), ("y", "Wd", 1.0), ("z", "Wk", 1.0)),
     ("comfort", "seat_rotation"): (("rx", "We", 0.63), ("ry", "We", 0.4), ("rz", "We", 0.2)),
     ("comfort", "backrest"): (("x", "Wc", 0.8), ("y", "Wd", 0.5), ("z", "Wd", 0.4)),
@@ -154,6 +158,11 @@ COMFORT_REACTIONS: tuple[tuple[str, float, float], ...] = (
 #: ISO 2631-1:1997 6.2.1: above this crest factor the basic (r.m.s.) method may
 #: underestimate the effect of the vibration; report MTVV or VDV as well (6.3).
 CREST_FACTOR_LIMIT = 9.0
+
+#: ISO 2631-1:1997 6.3.3 (eqs. 5, 6): ratios above which the additional methods (MTVV,
+#: VDV) should be used as well: MTVV / a_w and VDV / (a_w T^(1/4)).
+MTVV_RATIO_LIMIT = 1.5
+VDV_RATIO_LIMIT = 1.75
 
 
 # --------------------------------------------------------------------------- checks
@@ -201,7 +210,8 @@ def _factor_list(p: WeightingParams) -> list[tuple[str, tuple[float, ...]]]:
     return out
 
 
-def _section_tf(kind: str, w: tuple[float, ...], p: WeightingParams) -> tuple[np.ndarray, np.ndarray]:
+def _section_tf(kind: str, w: tuple[float, ...],
+                p: WeightingParams) -> tuple[np.ndarray, np.ndarray]:
     """(b, a) in descending powers of s of one factor with corner angular frequencies w (rad/s)."""
     q = p.q_band
     if kind == "highpass":
@@ -386,7 +396,8 @@ def weight(x: Any, fs: float, name: str, axis: int = -1, oversample: int = 8) ->
     """
     _params(name)
     fs = _check_fs(fs)
-    if isinstance(oversample, bool) or not isinstance(oversample, (int, np.integer)) or oversample < 1:
+    if (isinstance(oversample, bool) or not isinstance(oversample, (int, np.integer))
+            or oversample < 1):
         raise ValueError(f"oversample must be a positive integer, got {oversample!r}")
     arr = _check_signal(x, "x")
     lfac = int(oversample)
@@ -681,7 +692,8 @@ def _fmt(v: Any, csv_mode: bool = False) -> str:
     return str(v)
 
 
-_AXIS_SUFFIX = {"x": "a_x", "y": "a_y", "z": "a_z", "rx": "alpha_x", "ry": "alpha_y", "rz": "alpha_z"}
+_AXIS_SUFFIX = MappingProxyType({"x": "a_x", "y": "a_y", "z": "a_z",
+                                 "rx": "alpha_x", "ry": "alpha_y", "rz": "alpha_z"})
 
 
 def _get(result: Any, key: str) -> np.ndarray:
@@ -759,7 +771,7 @@ def comfort_table(result: Any, fs: float | None = None, *, purpose: str = "comfo
     fs = _check_fs(fs)
     n_skip = int(round(skip_s * fs))
 
-    positions: list[tuple[str, list[tuple[str, str, str, float]], bool]] = []
+    positions: list[tuple[str, list[tuple[str, str, str, float, bool]], bool]] = []
 
     def names_for(spec: str | Sequence[str], axes: tuple[str, ...]) -> list[tuple[str, bool]]:
         if isinstance(spec, str):
@@ -816,16 +828,24 @@ def comfort_table(result: Any, fs: float | None = None, *, purpose: str = "comfo
             x = _check_signal(x, sig)
             aw = weight(x, fs, wname)[n_skip:]
             if aw.size < fs:
-                raise ValueError(f"record too short: {aw.size / fs:.3g} s after skip_s, need >= 1 s")
+                raise ValueError(f"record too short: {aw.size / fs:.3g} s after skip_s, "
+                                 "need >= 1 s")
             a_w = weighted_rms(aw)
             if a_w > 0:
                 cf, flag, msg = crest_factor_check(aw)
             else:
                 cf, flag, msg = nan, False, "zero signal"
+            m_val, v_val = mtvv(aw, fs), vdv(aw, fs)
+            notes = [msg] if flag else []
+            t_eval = aw.size / fs
+            if a_w > 0 and (m_val / a_w > MTVV_RATIO_LIMIT
+                            or v_val / (a_w * t_eval ** 0.25) > VDV_RATIO_LIMIT):
+                notes.append("MTVV/a_w > 1.5 or VDV/(a_w T^0.25) > 1.75: report MTVV/VDV "
+                             "(ISO 2631-1 6.3.3)")
             rows.append(ComfortRow(position, ax, "axis", sig, wname, k, a_w, k * a_w,
-                                   mtvv(aw, fs), vdv(aw, fs), cf, flag, nan,
+                                   m_val, v_val, cf, flag, nan,
                                    "; ".join(comfort_reaction(k * a_w)) if in_total else "",
-                                   msg if flag else ""))
+                                   "; ".join(notes)))
             kaw_list.append(k * a_w)
             if position == "seat" and ax == "z":
                 seat_z_signal = (sig, x)

@@ -18,7 +18,10 @@ FS = 1000.0
 
 
 def sdof_tf(fn=4.0, zeta=0.25):
-    """Absolute-acceleration transmissibility of a base-excited SDOF: (2 z w s + w^2)/(s^2 + 2 z w s + w^2)."""
+    """Absolute-acceleration transmissibility of a base-excited SDOF.
+
+    (2 z w s + w^2) / (s^2 + 2 z w s + w^2)
+    """
     w = 2 * np.pi * fn
     return np.array([2 * zeta * w, w * w]), np.array([1.0, 2 * zeta * w, w * w])
 
@@ -136,7 +139,8 @@ def test_transmissibility_matrix_two_inputs():
     xa = random_noise(60.0, fs, seed=1)
     xb = random_noise(60.0, fs, seed=2)
     res = {"seat.a_x": xa, "seat.a_z": xb, "out1": 2.0 * xa, "out2": -0.5 * xb, "out3": xa + xb}
-    f, H, coh = an.transmissibility_matrix(res, ["seat.a_x", "seat.a_z"], ["out1", "out2", "out3"], fs)
+    f, H, coh = an.transmissibility_matrix(res, ["seat.a_x", "seat.a_z"],
+                                           ["out1", "out2", "out3"], fs)
     assert H.shape == coh.shape == (3, 2, f.size)
     band = (f >= 0.3) & (f <= 11.5)
     np.testing.assert_allclose(H[0, 0, band], 2.0, atol=1e-9)

@@ -91,7 +91,8 @@ def test_spot_values_wk_wd():
 
 def test_asymptotes_and_corners():
     # Wk: low f -> (f/f1)^2 (f5/f6)^2 ; high f -> (f2/f)^2 * f4^2/(f3 f)
-    assert abs(iso.response("Wk", 0.001)) == pytest.approx((0.001 / 0.4) ** 2 * (2.37 / 3.35) ** 2, rel=1e-3)
+    low = (0.001 / 0.4) ** 2 * (2.37 / 3.35) ** 2
+    assert abs(iso.response("Wk", 0.001)) == pytest.approx(low, rel=1e-3)
     assert abs(iso.response("Wk", 1e4)) == pytest.approx((100 / 1e4) ** 2 * 12.5 / 1e4, rel=1e-3)
     # Wd: above f4 the a-v transition is 1/f (velocity weighting): f4^2/(f3 f) = 2/f
     assert abs(iso.response("Wd", 40.0)) == pytest.approx(2.0 / 40.0, rel=0.02)
@@ -288,7 +289,8 @@ def test_comfort_reaction_overlapping_ranges():
 def make_result(fs=200.0, T=60.0):
     t = np.arange(int(T * fs)) / fs
     s = lambda A, f: A * np.sin(2 * np.pi * f * t)  # noqa: E731
-    return {"time": t, "seat.a_x": s(0.2, 2.0), "seat.a_y": s(0.1, 1.0), "seat.a_z": s(0.6, 5.0) + s(0.3, 0.2),
+    return {"time": t, "seat.a_x": s(0.2, 2.0), "seat.a_y": s(0.1, 1.0),
+            "seat.a_z": s(0.6, 5.0) + s(0.3, 0.2),
             "seat.alpha_x": s(0.3, 1.0), "seat.alpha_y": np.zeros_like(t),
             "seat.alpha_z": np.zeros_like(t),
             "back_x": s(0.4, 8.0), "back_y": np.zeros_like(t), "back_z": s(0.2, 4.0),
@@ -366,3 +368,30 @@ def test_comfort_table_bad_input():
     bad["seat.a_x"][3] = np.nan
     with pytest.raises(ValueError, match="NaN"):
         iso.comfort_table(bad)
+
+
+class _ResultLike:
+    """Object with .time and __getitem__ (like seatmodel.Result), no 'time' key."""
+
+    def __init__(self, data):
+        self._d = {k: v for k, v in data.items() if k != "time"}
+        self.time = data["time"]
+
+    def __getitem__(self, key):
+        return self._d[key]
+
+
+def test_comfort_table_result_object_and_shock_notes():
+    fs = 200.0
+    t = np.arange(int(60 * fs)) / fs
+    z = 0.05 * np.sin(2 * np.pi * 5.0 * t)
+    z[(t >= 30.0) & (t < 30.5)] += 3.0 * np.sin(2 * np.pi * 6.0 * t[(t >= 30.0) & (t < 30.5)])
+    res = _ResultLike({"time": t, "seat.a_z": z})
+    tab = iso.comfort_table(res, skip_s=10.0)
+    assert tab.fs == pytest.approx(fs)
+    (row,) = [r for r in tab.rows if r.quantity == "axis"]
+    assert row.signal == "seat.a_z" and row.mtvv / row.a_w > 1.5
+    assert "6.3.3" in row.note
+    steady = {"time": t, "seat.a_z": 0.05 * np.sin(2 * np.pi * 5.0 * t)}
+    calm = iso.comfort_table(steady, skip_s=10.0)
+    assert [r.note for r in calm.rows if r.quantity == "axis"] == [""]
