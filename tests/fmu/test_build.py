@@ -74,7 +74,7 @@ def test_loader_links_no_python_symbols(toy_dir):
 
 
 def test_same_sources_give_same_guid_and_module(toy_fmu, tmp_path):
-    from tests.fmu.conftest import build_toy
+    from .conftest import build_toy
 
     again = build_toy(tmp_path)
     a, b = read_model_description(str(toy_fmu)), read_model_description(str(again))

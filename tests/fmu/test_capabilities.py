@@ -114,7 +114,7 @@ def test_instances_are_independent(make_instance):
 def test_two_builds_of_the_same_model_do_not_collide(make_instance, toy_dir, tmp_path):
     from fmpy import extract
 
-    from tests.fmu.conftest import SLAVE_SCRIPT, build_toy
+    from .conftest import SLAVE_SCRIPT, build_toy
 
     variant = tmp_path / "src" / "ToyOscillator.py"
     variant.parent.mkdir()
