@@ -30,6 +30,7 @@ from __future__ import annotations
 import json
 import math
 import struct
+from pathlib import Path
 from typing import Any, Callable, ClassVar, Mapping, Protocol, Sequence
 
 import numpy as np
@@ -128,7 +129,13 @@ class ModelSlave(Fmi2Slave):
         self._model: SteppableModel | None = None
         self._model_params: dict[str, float | int] = {}
         self._outputs_cache: list[float] | None = None
-        self._error: str | None = None
+        import seatmodel  # noqa: PLC0415 - only to report where it was imported from
+        import sys  # noqa: PLC0415
+
+        self.log(f"{type(self).__name__}: Python {sys.version.split()[0]} "
+                 f"(executable {sys.executable}, prefix {sys.prefix}); "
+                 f"seatmodel from {Path(seatmodel.__file__).parent}; "
+                 f"resources {self.resources}", Fmi2Status.ok)
 
     # ------------------------------------------------------------------ registration
     def _register(self, index: int, v: Variable) -> None:

@@ -122,3 +122,15 @@ def test_environment_variable_overrides_the_resources_file(c_host, toy_dir, tmp_
     assert run_c_host(c_host, moved).returncode == 2
     res = run_c_host(c_host, moved, clean_env(SEATMODEL_FMU_PYTHON=sys.executable))
     assert res.returncode == 0, res.stdout
+
+
+def test_ecos_runs_the_build_venv_and_the_fmus_own_seatmodel(ecos_exe, toy_fmu, tmp_path):
+    import sys
+
+    res = run_ecos(ecos_exe, toy_fmu, tmp_path / "ecos_dbg", "-l", "debug", "--noCsv",
+                   "--debugLogging")
+    assert res.returncode == 0
+    line = next(ln for ln in res.stdout.splitlines() if "ToyOscillator: Python" in ln)
+    assert f"executable {sys.executable}, prefix {sys.prefix})" in line
+    # the package copy inside the FMU is imported, not the source tree
+    assert "/resources/seatmodel;" in line
