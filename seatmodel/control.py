@@ -1,0 +1,139 @@
+"""Postural stabilisation parameters and their MJCF actuators.
+
+Each joint DOF of the occupant carries intrinsic (passive) linear stiffness and damping
+(MJCF joint ``stiffness``/``damping``) and, for every hinge, a reflexive PID controller on the
+joint angle, as in the EHM of Desai et al.: the integral term holds the gravity load without
+drift. The controller is a MuJoCo ``dcmotor`` actuator in its on-board PID form whose current
+dynamics (``inductance`` time constant) act as the neuromuscular lag between the feedback
+torque commanded and the torque delivered: a first-order lag of ``neural_lag_s``.
+
+Why not actuator ``delay``: MuJoCo's ``delay`` delays the actuator's *control input* (the
+setpoint), not its feedback. The setpoints here are constant (hold the sitting posture), so a
+setpoint delay would change nothing; the sensory-motor delay of postural reflexes sits on the
+feedback path, which MuJoCo cannot delay natively. The first-order lag is the native element
+that puts a comparable phase lag (about 30 degrees at 1 Hz for 0.05 s) on the feedback torque.
+
+A head-in-space controller holds the head's orientation relative to inertial space: three
+rotational PD ``dcmotor`` actuators with a site transmission from the head centre of mass to a
+world-fixed reference site, with the same lag. MuJoCo transmissions cannot sense one frame and
+push another, so its torque acts on the head against the inertial frame (a gyroscope-like
+torque) instead of between thorax and head; it stays below 1 N.m in the reference
+experiments (see tests).
+
+Gains are starting values of the order reported for human trunk and neck control
+(``shared/reference/postural_control_reference_params.csv``: standing-balance gains are
+10^2-10^3 N.m/rad, delays about 0.1 s); calibration (``seatmodel calibrate``) replaces them.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import asdict, dataclass, field, replace
+from importlib import resources
+from typing import Mapping
+
+#: Joint groups: group -> joint names (hinges carry a PID, slides only stiffness/damping).
+JOINT_GROUPS: dict[str, tuple[str, ...]] = {
+    "lumbar": ("l5_ry", "l5_rx"),
+    "spine_compression": ("spine_tz",),
+    "viscera": ("viscera_tz",),
+    "thoracic": ("t12_ry", "t12_rx", "t12_rz"),
+    "lower_neck": ("c7_ry", "c7_rx"),
+    "upper_neck": ("c0_ry", "c0_rx", "c0_rz"),
+    "shoulder": ("shoulder_l_ry", "shoulder_r_ry"),
+    "hip": ("hip_l_ry", "hip_l_rx", "hip_r_ry", "hip_r_rx"),
+    "knee": ("knee_l_ry", "knee_r_ry"),
+}
+SLIDE_GROUPS = ("spine_compression", "viscera")
+
+
+@dataclass(frozen=True)
+class JointControl:
+    """Intrinsic and reflexive parameters of the DOFs of one joint group.
+
+    Hinges: ``stiffness`` (N.m/rad), ``damping`` (N.m.s/rad), ``kp`` (N.m/rad), ``ki``
+    (N.m/(rad.s)), ``kd`` (N.m.s/rad). Slides: stiffness (N/m) and damping (N.s/m) only.
+    """
+
+    stiffness: float
+    damping: float
+    kp: float = 0.0
+    ki: float = 0.0
+    kd: float = 0.0
+
+    def __post_init__(self) -> None:
+        for name, value in asdict(self).items():
+            if not value >= 0.0:
+                raise ValueError(f"joint control {name} must be >= 0, got {value}")
+
+
+@dataclass(frozen=True)
+class PosturalControl:
+    """All postural stabilisation parameters of one posture.
+
+    ``neural_lag_s`` (s) is the first-order lag of reflexive torques; ``head_kp`` (N.m/rad)
+    and ``head_kd`` (N.m.s/rad) are the head-in-space gains.
+    """
+
+    groups: Mapping[str, JointControl] = field(default_factory=dict)
+    neural_lag_s: float = 0.05
+    head_kp: float = 8.0
+    head_kd: float = 1.0
+
+    def __post_init__(self) -> None:
+        missing = set(JOINT_GROUPS) - set(self.groups)
+        if missing:
+            raise ValueError(f"postural control lacks joint groups: {sorted(missing)}")
+        if not 0.0 < self.neural_lag_s <= 0.5:
+            raise ValueError(f"neural_lag_s must be in (0, 0.5] s, got {self.neural_lag_s}")
+
+    def joint(self, joint_name: str) -> JointControl:
+        """Parameters of ``joint_name``."""
+        for group, joints in JOINT_GROUPS.items():
+            if joint_name in joints:
+                return self.groups[group]
+        raise KeyError(joint_name)
+
+    def to_dict(self) -> dict:
+        return {"groups": {k: asdict(v) for k, v in self.groups.items()},
+                "neural_lag_s": self.neural_lag_s, "head_kp": self.head_kp,
+                "head_kd": self.head_kd}
+
+    @classmethod
+    def from_dict(cls, data: Mapping) -> "PosturalControl":
+        groups = {k: JointControl(**v) for k, v in data["groups"].items()}
+        return cls(groups=groups, neural_lag_s=data["neural_lag_s"], head_kp=data["head_kp"],
+                   head_kd=data["head_kd"])
+
+
+def _starting_values(posture: str) -> PosturalControl:
+    slouch = posture == "slouched"
+    groups = {
+        "lumbar": JointControl(stiffness=150.0, damping=12.0, kp=500.0, ki=300.0, kd=40.0),
+        "spine_compression": JointControl(stiffness=180e3, damping=900.0),
+        "viscera": JointControl(stiffness=12e3, damping=120.0),
+        "thoracic": JointControl(stiffness=150.0, damping=10.0, kp=400.0, ki=250.0, kd=30.0),
+        "lower_neck": JointControl(stiffness=15.0, damping=1.5, kp=40.0, ki=25.0, kd=3.0),
+        "upper_neck": JointControl(stiffness=8.0, damping=0.8, kp=25.0, ki=15.0, kd=2.0),
+        "shoulder": JointControl(stiffness=10.0, damping=1.0, kp=20.0, ki=10.0, kd=1.5),
+        "hip": JointControl(stiffness=60.0, damping=6.0, kp=150.0, ki=80.0, kd=10.0),
+        "knee": JointControl(stiffness=30.0, damping=3.0, kp=60.0, ki=30.0, kd=4.0),
+    }
+    if slouch:  # a slouched trunk hangs more on passive tissue, with less active control
+        groups["lumbar"] = replace(groups["lumbar"], stiffness=250.0, kp=350.0)
+        groups["thoracic"] = replace(groups["thoracic"], stiffness=220.0, kp=300.0)
+    return PosturalControl(groups=groups)
+
+
+def postural_control(posture: str, contact_model: str, backrest_support: str) -> PosturalControl:
+    """The shipped parameters for a configuration.
+
+    Calibrated parameter files in ``seatmodel/data/calibrated/`` (written by
+    ``seatmodel calibrate``) take precedence over the starting values.
+    """
+    name = f"{contact_model}_{posture}_{backrest_support}.json"
+    try:
+        text = resources.files("seatmodel").joinpath("data", "calibrated", name).read_text()
+    except (FileNotFoundError, OSError):
+        return _starting_values(posture)
+    return PosturalControl.from_dict(json.loads(text)["postural_control"])
