@@ -24,7 +24,7 @@ Facts measured with mujoco 4.0.1 (see ``benchmarks/bench_foam.py`` and
 - the reduced parametrisations ``dof="trilinear"`` / ``"quadratic"`` keep the
   1500 tetrahedra for collision and stiffness quadrature but have only
   3 x (number of interpolation nodes) degrees of freedom; they work with pinning
-  and contact. ``dof="full"`` (3 dof per grid point, ~1000 dof) costs ~20-40x more
+  and contact. ``dof="full"`` (3 dof per grid point, ~1000 dof) costs ~30x more
   per step and the back sinks deep into the light surface vertices (see the
   lead's report), so it is not the default.
 """
@@ -313,13 +313,16 @@ def foam_option_requirements(params: FoamParams) -> dict:
     dict
         ``"option"``: attributes for ``<option>`` (strings, set them as given);
         ``"timestep_max_s"``: largest time step (s) measured stable for this
-        ``dof`` with ``integrator="discrete"``; ``"forbidden"``: settings MuJoCo
+        ``dof`` with ``integrator="discrete"``; ``"timestep_max_euler_s"``: the same
+        with ``Euler`` (None: not stable at 0.1 ms); ``"forbidden"``: settings MuJoCo
         4.0.1 refuses or that break the foam; ``"notes"``: one-line reasons.
     """
-    if params.dof == "full":
-        tmax = 0.001
-    else:
-        tmax = 0.004
+    # measured (benchmarks/bench_foam.py, check scene, 1 s): discrete stable at
+    # 1, 2, 4 and 8 ms for trilinear and quadratic (8 ms is the largest tried);
+    # full only tried at 1 ms. Euler: trilinear stable at 1 ms, quadratic only at
+    # 0.1 ms, full diverges at 0.1 ms.
+    tmax = 0.001 if params.dof == "full" else 0.008
+    tmax_euler = {"full": None, "trilinear": 0.001, "quadratic": 0.0001}[params.dof]
     return {
         "option": {
             "integrator": "discrete",
@@ -328,6 +331,7 @@ def foam_option_requirements(params: FoamParams) -> dict:
             "noslip_iterations": "0",
         },
         "timestep_max_s": tmax,
+        "timestep_max_euler_s": tmax_euler,
         "forbidden": (
             "integrator implicit / implicitfast (flex elasticity refused at run time)",
             "solver PGS and noslip_iterations > 0 with integrator discrete",
