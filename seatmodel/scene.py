@@ -1,0 +1,437 @@
+"""Compose occupant, seat, postural control, restraints and sensors into ONE MJCF model.
+
+The generated XML is the single source of truth of the physics: :func:`build_scene` returns
+it with the index tables the simulator needs; :func:`export_scene` writes it for MuJoCo's
+viewer; the FMU ships it in its resources.
+
+Seat. A seat base body ("seat") carries the pan (cushion), the backrest and the floor. It
+follows the 6-DOF input exactly by the large-mass method: 1e8 kg and 1e8 kg.m2 (isotropic,
+so angular acceleration equals torque / inertia without gyroscopic terms), gravity
+compensated, driven by six ``motor`` actuators on a site at its centre of mass, the seat
+reference point (SRP), whose gears are the mass or inertia: the control value of each is the
+commanded acceleration (m/s2 or rad/s2) in seat axes. The occupant's reaction disturbs it by
+less than 1e-5 m/s2.
+
+Seat reference point: the origin of the seat frame, on the centre line where the uncompressed
+pan surface meets the backrest surface. ``seat.M_*`` are moments about it.
+
+Contact models:
+- ``MB_friction``: soft compression contacts (buttocks and thighs on the pan, sacrum and back
+  on the backrest, feet on the floor) with Coulomb friction ``contact.friction``, plus weak
+  lateral springs at the thighs and the pelvis (``WEAK_SPRING_*``) that stop lateral drift.
+- ``MB_shear``: frictionless pan and backrest contacts; 2D linear spring-damper point
+  restraints in the contact planes at both thighs, the pelvis and the back
+  (``restraint.stiffness``, ``restraint.damping`` per axis), as site actuators between a site
+  on the body and a seat-fixed reference site.
+- ``FE``: the backrest is a deformable foam block (MuJoCo flex of about 1500 tetrahedra,
+  :mod:`seatmodel.seat.foam`) with friction 1.2; the pan is that of ``MB_shear``.
+Feet keep friction on the floor in every model.
+"""
+
+from __future__ import annotations
+
+import math
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .anthropometry import Anthropometry
+from .body import POSTURES, OccupantLayout, lowest_along, occupant_layout, rot_y
+from .config import ModelConfig
+from .control import JOINT_GROUPS, SLIDE_GROUPS, PosturalControl, postural_control
+from .interface import G_STANDARD, SEGMENTS_ALL, SEGMENTS_ROT
+
+BASE_MASS_KG = 1e8
+BASE_INERTIA_KG_M2 = 1e8
+PAN_ANGLE_DEG = 12.0
+BACKREST_ANGLE_DEG = 22.0
+BACKREST_HEIGHT_M = {"low": 0.26, "middle": 0.44, "high": 0.68}
+PAN_DEPTH_M, PAN_WIDTH_M = 0.52, 0.50
+WEAK_SPRING_N_PER_M, WEAK_SPRING_N_S_PER_M = 300.0, 30.0
+
+#: Cushion compliance per seat part: total normal stiffness (N/m) and damping (N.s/m) of the
+#: compliant plates of that part, shared among its plates by contact share. The body-seat
+#: contact itself is hard (CONTACT_SOLREF): MuJoCo's soft contacts pass a fraction "d" of the
+#: base acceleration straight through, so compliance lives in physical springs instead.
+CUSHION = {"pan": (45e3, 1100.0), "backrest": (24e3, 500.0)}
+PLATE_MASS_KG = 0.25
+CONTACT_SOLREF = "0.004 1"
+FRICTION_SOLREF = "0.002 1"
+CONTACT_SOLIMP = "0.95 0.99 0.001 0.5 2"
+
+#: Restraint points of MB_shear: name -> (occupant site, seat part)
+RESTRAINT_POINTS = (("thigh_l", "pan"), ("thigh_r", "pan"), ("pelvis", "pan"), ("back", "backrest"))
+
+
+@dataclass
+class SceneInfo:
+    """The generated MJCF and what the simulator needs to read its outputs."""
+
+    xml: str
+    config: ModelConfig
+    control: PosturalControl
+    drive_actuators: tuple[str, ...] = ("drive_x", "drive_y", "drive_z",
+                                        "drive_rx", "drive_ry", "drive_rz")
+    restraints: list[tuple[str, str, str, np.ndarray, np.ndarray]] = field(default_factory=list)
+    """(actuator name, seat part, occupant site, axis in seat frame, site position at t=0)"""
+    seat_parts: tuple[str, ...] = ("pan", "backrest", "floor")
+    occupant_mass_kg: float = 0.0
+
+
+def _fmt(v) -> str:
+    return " ".join(f"{float(x):.9g}" for x in np.atleast_1d(v))
+
+
+def _quat(r: np.ndarray) -> np.ndarray:
+    """Unit quaternion (w, x, y, z) of rotation matrix ``r``."""
+    w = math.sqrt(max(0.0, 1.0 + r[0, 0] + r[1, 1] + r[2, 2])) / 2.0
+    x = math.copysign(math.sqrt(max(0.0, 1.0 + r[0, 0] - r[1, 1] - r[2, 2])) / 2.0, r[2, 1] - r[1, 2])
+    y = math.copysign(math.sqrt(max(0.0, 1.0 - r[0, 0] + r[1, 1] - r[2, 2])) / 2.0, r[0, 2] - r[2, 0])
+    z = math.copysign(math.sqrt(max(0.0, 1.0 - r[0, 0] - r[1, 1] + r[2, 2])) / 2.0, r[1, 0] - r[0, 1])
+    q = np.array([w, x, y, z])
+    return q / np.linalg.norm(q)
+
+
+@dataclass
+class CushionPlate:
+    """A compliant element of the cushion: a light plate on a normal slide spring under one
+    or more body contact shapes (seat coordinates)."""
+
+    name: str
+    part: str
+    shapes: tuple[str, ...]
+    centre: np.ndarray
+    rot: np.ndarray
+    half: np.ndarray
+    share: float
+
+
+def _cushion_plates(layout: OccupantLayout, config: ModelConfig, height: float,
+                    r_pan: np.ndarray, r_back: np.ndarray, up_back: np.ndarray) -> list[CushionPlate]:
+    groups = [("pan_pelvis", "pan", ("buttock_l", "buttock_r"), 0.55, (0.10, 0.14, 0.01)),
+              ("pan_thigh_l", "pan", ("thigh_l",), 0.225, (0.16, 0.07, 0.01)),
+              ("pan_thigh_r", "pan", ("thigh_r",), 0.225, (0.16, 0.07, 0.01)),
+              ("back_lower", "backrest", ("sacrum", "lumbar_back"), 0.5, (0.12, 0.16, 0.01)),
+              ("back_upper", "backrest", ("midback", "upperback"), 0.5, (0.14, 0.18, 0.01))]
+    shapes = {c.name: c for c in layout.contacts}
+    plates = []
+    for name, part, members, share, half in groups:
+        if part == "backrest":
+            members = tuple(m for m in members
+                            if float(up_back @ shapes[m].p0) < height - 0.6 * shapes[m].radius)
+            if not members:
+                continue
+        rot = r_pan if part == "pan" else r_back
+        normal = rot[:, 2]
+        pts = []
+        for m in members:
+            c = shapes[m]
+            ends = [c.p0] if c.p1 is None else [c.p0, c.p1]
+            pts += [e - normal * c.radius for e in ends]
+        centre = np.mean(pts, axis=0)
+        # the plate's top lies on the seat surface plane (through the origin)
+        centre = centre - normal * float(normal @ centre)
+        half_v = np.array(half, float)
+        if part == "backrest":  # keep plates inside the backrest's height
+            u = float(up_back @ centre)
+            half_v[0] = min(half_v[0], max(0.03, height - u), max(0.03, u))
+        plates.append(CushionPlate(name, part, members, centre, rot, half_v, share))
+    back = [p for p in plates if p.part == "backrest"]
+    for p in back:
+        p.share = 1.0 / len(back)
+    return plates
+
+
+def _fit_occupant(layout: OccupantLayout, support: str) -> None:
+    """Translate the occupant so that it just touches pan and backrest (1 mm gap)."""
+    a, b = math.radians(PAN_ANGLE_DEG), math.radians(BACKREST_ANGLE_DEG)
+    n_pan = np.array([-math.sin(a), 0.0, math.cos(a)])
+    n_back = np.array([math.cos(b), 0.0, math.sin(b)])
+    up_back = np.array([-math.sin(b), 0.0, math.cos(b)])
+    height = BACKREST_HEIGHT_M[support]
+    shift = np.zeros(3)
+    for _ in range(4):
+        supported = [c for c in layout.contacts if c.surface == "backrest"
+                     and float(up_back @ (c.p0 + shift)) < height - 0.6 * c.radius]
+        g_pan = lowest_along(layout.contacts, n_pan, "pan")
+        g_back = lowest_along(supported, n_back, "backrest")
+        # solve n_pan.t = gap - g_pan, n_back.t = gap - g_back in the sagittal plane
+        m = np.array([[n_pan[0], n_pan[2]], [n_back[0], n_back[2]]])
+        tx, tz = np.linalg.solve(m, np.array([0.001 - g_pan, 0.001 - g_back]))
+        shift = np.array([tx, 0.0, tz])
+    layout.translate(shift)
+
+
+def build_scene(config: ModelConfig, control: PosturalControl | None = None) -> SceneInfo:
+    """Generate the MJCF of the occupant on the seat for ``config``."""
+    anthro = Anthropometry(config.body_mass_kg, config.stature_m)
+    layout = occupant_layout(anthro, POSTURES[config.posture])
+    _fit_occupant(layout, config.backrest_support)
+    if control is None:
+        control = postural_control(config.posture, config.contact_model,
+                                   config.backrest_support)
+    info = SceneInfo(xml="", config=config, control=control,
+                     occupant_mass_kg=sum(f.segment.mass_kg for f in layout.frames.values()))
+    cm = config.contact_model
+    fe = cm == "FE"
+
+    root = ET.Element("mujoco", model=f"seatmodel_{cm}_{config.posture}_{config.backrest_support}")
+    ET.SubElement(root, "compiler", angle="radian", autolimits="true")
+    opt = ET.SubElement(root, "option", timestep=f"{config.timestep_s:.9g}",
+                        gravity=f"0 0 {-G_STANDARD}", integrator="Euler",
+                        cone="pyramidal", jacobian="dense", tolerance="1e-10", iterations="50", noslip_iterations="4",
+                        ls_iterations="20")
+    ET.SubElement(opt, "flag", warmstart="enable")
+    ET.SubElement(root, "size", memory="20M")
+    visual = ET.SubElement(root, "visual")
+    ET.SubElement(visual, "global", offwidth="960", offheight="720")
+    asset = ET.SubElement(root, "asset")
+    ET.SubElement(asset, "material", name="skin", rgba="0.85 0.68 0.55 1")
+    ET.SubElement(asset, "material", name="seat", rgba="0.25 0.3 0.4 1")
+    ET.SubElement(asset, "material", name="contact", rgba="0.9 0.45 0.3 0.6")
+    default = ET.SubElement(root, "default")
+    ET.SubElement(default, "geom", contype="0", conaffinity="0", group="1")
+    world = ET.SubElement(root, "worldbody")
+    ET.SubElement(world, "light", pos="1.5 -1.5 2.5", dir="-0.5 0.5 -1", diffuse="0.8 0.8 0.8")
+    ET.SubElement(world, "camera", name="side", pos="0.45 -2.3 0.45", xyaxes="1 0 0 0 0.2 1")
+    ET.SubElement(world, "site", name="world_ref", pos="0 0 0", size="0.005")
+
+    # --- seat base --------------------------------------------------------------------
+    seat = ET.SubElement(world, "body", name="seat", pos="0 0 0", gravcomp="1")
+    ET.SubElement(seat, "freejoint", name="seat_free")
+    ET.SubElement(seat, "inertial", pos="0 0 0", mass=f"{BASE_MASS_KG:g}",
+                  diaginertia=_fmt([BASE_INERTIA_KG_M2] * 3))
+    ET.SubElement(seat, "site", name="seat_ref", pos="0 0 0", size="0.01", rgba="1 0 0 1")
+    a, b = math.radians(PAN_ANGLE_DEG), math.radians(BACKREST_ANGLE_DEG)
+    r_pan = rot_y(-a)  # pan frame: local x forward along the surface, local z its normal
+    back_normal = np.array([math.cos(b), 0.0, math.sin(b)])
+    up_back = np.array([-math.sin(b), 0.0, math.cos(b)])
+    r_back = np.column_stack([up_back, [0.0, -1.0, 0.0], back_normal])  # local z = normal
+    height = BACKREST_HEIGHT_M[config.backrest_support]
+    pan = ET.SubElement(seat, "body", name="pan", pos="0 0 0")
+    ET.SubElement(pan, "geom", name="pan_frame", type="box",
+                  size=_fmt([PAN_DEPTH_M / 2, PAN_WIDTH_M / 2, 0.03]),
+                  pos=_fmt(r_pan @ np.array([PAN_DEPTH_M / 2, 0, -0.06])),
+                  quat=_fmt(_quat(r_pan)), material="seat", rgba="0.2 0.22 0.28 1")
+    backrest = ET.SubElement(seat, "body", name="backrest", pos="0 0 0")
+    thickness = 0.06
+    if not fe:
+        ET.SubElement(backrest, "geom", name="backrest_frame", type="box",
+                      size=_fmt([height / 2, 0.25, thickness / 2]),
+                      pos=_fmt(up_back * (height / 2) - back_normal * (thickness / 2 + 0.03)),
+                      quat=_fmt(_quat(r_back)), material="seat", rgba="0.2 0.22 0.28 1")
+    else:
+        from .seat.foam import FoamParams, add_foam_backrest
+        foam = FoamParams(height_m=height, friction=config.friction)
+        frame = ET.SubElement(backrest, "body", name="foam_frame",
+                              pos=_fmt(up_back * (height / 2) - back_normal * foam.thickness_m),
+                              quat=_fmt(_quat(r_back)))
+        add_foam_backrest(frame, foam)
+    floor = ET.SubElement(seat, "body", name="floor", pos="0 0 0")
+    floor_z = lowest_along(layout.contacts, np.array([0, 0, 1.0]), "floor") - 0.001
+    ET.SubElement(floor, "geom", name="floor", type="box", size="0.35 0.35 0.02",
+                  pos=_fmt([0.55, 0, floor_z - 0.02]), material="seat")
+    plates = _cushion_plates(layout, config, height, r_pan, r_back, up_back)
+    for plate in plates:
+        if fe and plate.part == "backrest":
+            continue
+        parent = pan if plate.part == "pan" else backrest
+        el = ET.SubElement(parent, "body", name=plate.name, pos=_fmt(plate.centre),
+                           quat=_fmt(_quat(plate.rot)), gravcomp="1")
+        if not config.rigid:
+            k, c = CUSHION[plate.part]
+            ET.SubElement(el, "joint", name=f"{plate.name}_tz", type="slide", axis="0 0 1",
+                          stiffness=f"{k * plate.share:g}", damping=f"{c * plate.share:g}")
+        ET.SubElement(el, "inertial", pos="0 0 0", mass=f"{PLATE_MASS_KG:g}",
+                      diaginertia="1e-3 1e-3 1e-3")
+        ET.SubElement(el, "geom", name=plate.name, type="box", size=_fmt(plate.half),
+                      pos=_fmt([0, 0, -plate.half[2]]), material="seat")
+
+    # --- occupant ---------------------------------------------------------------------
+    rigid = config.rigid
+    bodies: dict[str, ET.Element] = {}
+    for name, fr in layout.frames.items():
+        parent_el = world if fr.parent is None else bodies[fr.parent]
+        if fr.parent is None:
+            pos, rot = fr.pos, fr.rot
+        else:
+            pf = layout.frames[fr.parent]
+            pos, rot = pf.rot.T @ (fr.pos - pf.pos), pf.rot.T @ fr.rot
+        el = ET.SubElement(parent_el, "body", name=name, pos=_fmt(pos), quat=_fmt(_quat(rot)))
+        bodies[name] = el
+        if fr.parent is None:
+            ET.SubElement(el, "freejoint", name="pelvis_free")
+        for jname, jtype, axis in fr.joints:
+            if rigid:
+                continue
+            jc = control.joint(jname)
+            ET.SubElement(el, "joint", name=jname, type=jtype, axis=_fmt(axis),
+                          stiffness=f"{jc.stiffness:g}", damping=f"{jc.damping:g}",
+                          armature="0.002" if jtype == "hinge" else "0.02")
+        inertia = fr.segment.inertia_kg_m2  # sagittal (about y), transverse (about x), long.
+        diag = [inertia[1], inertia[0], inertia[2]] if not name.startswith(("thigh", "leg")) \
+            else [inertia[0], inertia[1], inertia[2]]
+        ET.SubElement(el, "inertial", pos=_fmt(fr.rot.T @ (fr.com - fr.pos)),
+                      mass=f"{fr.segment.mass_kg:.9g}", diaginertia=_fmt(diag))
+        for kind, radius, p0, p1 in fr.visual:
+            l0, l1 = fr.rot.T @ (p0 - fr.pos), fr.rot.T @ (p1 - fr.pos)
+            if kind == "sphere" or np.allclose(l0, l1):
+                ET.SubElement(el, "geom", type="sphere", size=f"{radius:.6g}", pos=_fmt(l0),
+                              material="skin", mass="0")
+            else:
+                ET.SubElement(el, "geom", type="capsule", size=f"{radius:.6g}",
+                              fromto=_fmt(np.concatenate([l0, l1])), material="skin", mass="0")
+    seg_of_contact = {"buttock": "pelvis", "sacrum": "pelvis", "lumbar": "lumbar",
+                      "midback": "thorax", "upperback": "thorax", "thigh": "thigh", "foot": "leg"}
+    for c in layout.contacts:
+        key = c.name.split("_")[0]
+        seg = seg_of_contact[key]
+        if seg in ("thigh", "leg"):
+            seg = f"{seg}_{c.name.split('_')[1]}"
+        fr = layout.frames[seg]
+        attrs = dict(name=c.name, material="contact", mass="0", group="3")
+        if fe and c.surface == "backrest":
+            attrs.update(contype="2", conaffinity="2")  # collides with the foam flex
+        if c.kind == "sphere":
+            ET.SubElement(bodies[seg], "geom", type="sphere", size=f"{c.radius:.6g}",
+                          pos=_fmt(fr.rot.T @ (c.p0 - fr.pos)), **attrs)
+        else:
+            l0, l1 = fr.rot.T @ (c.p0 - fr.pos), fr.rot.T @ (c.p1 - fr.pos)
+            ET.SubElement(bodies[seg], "geom", type="capsule", size=f"{c.radius:.6g}",
+                          fromto=_fmt(np.concatenate([l0, l1])), **attrs)
+    for sname, (seg, p) in layout.sites.items():
+        fr = layout.frames[seg]
+        ET.SubElement(bodies[seg], "site", name=sname, pos=_fmt(fr.rot.T @ (p - fr.pos)),
+                      size="0.012", rgba="0 0.6 1 1")
+    # head-in-space reference: world-fixed frame aligned with the head at t = 0
+    hf = layout.frames["head"]
+    ET.SubElement(world, "site", name="head_space_ref", pos=_fmt(hf.com),
+                  quat=_fmt(_quat(hf.rot)), size="0.005")
+    ET.SubElement(bodies["head"], "site", name="head_ctrl", pos=_fmt(hf.rot.T @ (hf.com - hf.pos)),
+                  size="0.005")
+
+    # --- contact pairs --------------------------------------------------------------------
+    contact_el = ET.SubElement(root, "contact")
+    plate_of = {shape: p.name for p in plates for shape in p.shapes}
+    for c in layout.contacts:
+        part = c.surface
+        if part == "floor":
+            geom2, mu = "floor", max(config.friction, 1.0)
+        elif c.name in plate_of and not (fe and part == "backrest"):
+            geom2 = plate_of[c.name]
+            mu = config.friction if cm == "MB_friction" else 0.0
+        else:
+            continue
+        if rigid:
+            mu = 2.0
+        ET.SubElement(contact_el, "pair", name=f"{c.name}-{geom2}", geom1=c.name, geom2=geom2,
+                      condim="3" if mu > 0 else "1",
+                      friction=f"{max(mu, 1e-6):g} {max(mu, 1e-6):g} 0.005 0.0001 0.0001",
+                      solref=CONTACT_SOLREF, solreffriction=FRICTION_SOLREF,
+                      solimp=CONTACT_SOLIMP)
+
+    # --- restraint points -------------------------------------------------------------------
+    pan_axes = {"x": r_pan[:, 0], "y": np.array([0.0, 1.0, 0.0])}
+    back_axes = {"u": up_back, "y": np.array([0.0, 1.0, 0.0])}
+    contact_pts = {}
+    for side in ("l", "r"):
+        th = next(c for c in layout.contacts if c.name == f"thigh_{side}")
+        contact_pts[f"thigh_{side}"] = (f"thigh_{side}", 0.5 * (th.p0 + th.p1)
+                                        - np.array([0, 0, th.radius]))
+    bl = [c for c in layout.contacts if c.name.startswith("buttock")]
+    contact_pts["pelvis"] = ("pelvis", 0.5 * (bl[0].p0 + bl[1].p0) - np.array([0, 0, bl[0].radius]))
+    backs = [c for c in layout.contacts if c.surface == "backrest"
+             and float(up_back @ c.p0) < height - 0.6 * c.radius]
+    top = max(backs, key=lambda c: float(up_back @ c.p0))
+    contact_pts["back"] = ({"sacrum": "pelvis", "lumbar_back": "lumbar"}.get(top.name, "thorax"),
+                           top.p0 + 0.0 * top.p1 - back_normal * top.radius
+                           if top.p1 is None else 0.5 * (top.p0 + top.p1) - back_normal * top.radius)
+    actuator = ET.SubElement(root, "actuator")
+    for k, axis in enumerate(("x", "y", "z", "rx", "ry", "rz")):
+        gear = np.zeros(6)
+        gear[k] = BASE_MASS_KG if k < 3 else BASE_INERTIA_KG_M2
+        ET.SubElement(actuator, "motor", name=f"drive_{axis}", site="seat_ref", gear=_fmt(gear))
+    restraint_specs = []
+    if cm in ("MB_shear", "FE") and not rigid:
+        for point, part in RESTRAINT_POINTS:
+            if fe and part == "backrest":
+                continue
+            axes = pan_axes if part == "pan" else back_axes
+            for ax_name, axis in axes.items():
+                restraint_specs.append((point, part, ax_name, axis, config.restraint_stiffness_n_per_m,
+                                        config.restraint_damping_n_s_per_m))
+    elif cm == "MB_friction" and not rigid:
+        for point in ("thigh_l", "thigh_r", "pelvis"):
+            restraint_specs.append((point, "pan", "y", np.array([0.0, 1.0, 0.0]),
+                                    WEAK_SPRING_N_PER_M, WEAK_SPRING_N_S_PER_M))
+    for point, part, ax_name, axis, k, c in restraint_specs:
+        seg, p = contact_pts[point]
+        fr = layout.frames[seg]
+        site = f"rst_{point}_{ax_name}"
+        # site frame on the body and reference frame on the seat share the restraint axes
+        axis = axis / np.linalg.norm(axis)
+        other = np.array([0.0, 0.0, 1.0]) if abs(axis[2]) < 0.9 else np.array([1.0, 0.0, 0.0])
+        e2 = np.cross(other, axis)
+        e2 /= np.linalg.norm(e2)
+        rot = np.column_stack([axis, e2, np.cross(axis, e2)])
+        ET.SubElement(bodies[seg], "site", name=site, pos=_fmt(fr.rot.T @ (p - fr.pos)),
+                      quat=_fmt(_quat(fr.rot.T @ rot)), size="0.006")
+        ET.SubElement(seat if part == "pan" else backrest, "site", name=f"{site}_ref", pos=_fmt(p),
+                      quat=_fmt(_quat(rot)), size="0.006")
+        name = f"restraint_{point}_{ax_name}"
+        ET.SubElement(actuator, "general", name=name, site=site, refsite=f"{site}_ref",
+                      gear="1 0 0 0 0 0", gaintype="fixed", gainprm="0", biastype="affine",
+                      biasprm=f"0 {-k:g} {-c:g}")
+        info.restraints.append((name, part, site, axis.copy(), p.copy()))
+    lag = control.neural_lag_s
+    if not rigid:
+        for fr in layout.frames.values():
+            for jname, jtype, _ in fr.joints:
+                if jtype != "hinge":
+                    continue
+                jc = control.joint(jname)
+                ET.SubElement(actuator, "dcmotor", name=f"pid_{jname}", joint=jname, input="pos",
+                              motorconst="1", resistance="1", inductance=f"0 {lag:g}",
+                              controller=f"{jc.kp:g} {jc.ki:g} {jc.kd:g} 0 0 0")
+        for k, axis in enumerate(("x", "y", "z")):
+            gear = np.zeros(6)
+            gear[3 + k] = 1.0
+            ET.SubElement(actuator, "dcmotor", name=f"head_space_{axis}", site="head_ctrl",
+                          refsite="head_space_ref", gear=_fmt(gear), input="pos",
+                          motorconst="1", resistance="1", inductance=f"0 {lag:g}",
+                          controller=f"{control.head_kp:g} 0 {control.head_kd:g} 0 0 0")
+
+    # --- sensors -------------------------------------------------------------------------
+    sensor = ET.SubElement(root, "sensor")
+    for s in SEGMENTS_ALL:
+        ET.SubElement(sensor, "framelinacc", name=f"{s}-acc", objtype="site", objname=s)
+    for s in SEGMENTS_ROT:
+        ET.SubElement(sensor, "frameangvel", name=f"{s}-angvel", objtype="site", objname=s)
+    for s in SEGMENTS_ROT:
+        ET.SubElement(sensor, "frameangacc", name=f"{s}-angacc", objtype="site", objname=s)
+    for s in SEGMENTS_ROT:
+        ET.SubElement(sensor, "framequat", name=f"{s}-quat", objtype="site", objname=s,
+                      reftype="site", refname="seat_ref")
+    for s in SEGMENTS_ALL:
+        ET.SubElement(sensor, "framepos", name=f"{s}-pos", objtype="site", objname=s,
+                      reftype="site", refname="seat_ref")
+    ET.SubElement(sensor, "framequat", name="seat-quat", objtype="site", objname="seat_ref")
+    ET.SubElement(sensor, "framepos", name="seat-pos", objtype="site", objname="seat_ref")
+    for part in ("pan", "backrest", "floor"):
+        ET.SubElement(sensor, "contact", name=f"{part}-contact", subtree1="pelvis",
+                      subtree2=part, data="force torque pos", reduce="netforce")
+    for name, *_ in info.restraints:
+        ET.SubElement(sensor, "actuatorfrc", name=f"{name}-force", actuator=name)
+    ET.indent(root, space="  ")
+    info.xml = ET.tostring(root, encoding="unicode")
+    return info
+
+
+def export_scene(config: ModelConfig, path: str | Path) -> Path:
+    """Write the generated MJCF of ``config`` to ``path`` (open it in ``python -m
+    mujoco.viewer --mjcf=PATH``)."""
+    path = Path(path)
+    path.write_text(build_scene(config).xml)
+    return path

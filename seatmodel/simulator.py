@@ -1,0 +1,330 @@
+"""The occupant model in time: settle, advance by any step, read the contract outputs.
+
+:class:`Simulator` is the steppable model behind the FMU; :func:`simulate` runs a whole
+input record through ``mujoco.rollout`` (the physics loop stays in C). Both give the same
+numbers, because both evaluate outputs the same way:
+
+Output timing. Position and velocity outputs (``d``, ``r``, ``omega``) are evaluated at the
+communication point t_k. Acceleration and force outputs (``a``, ``alpha``, ``seat.F``,
+``seat.M``, ``contact.*``) are those of the last physics step before t_k: the (constant)
+acceleration and force of MuJoCo's semi-implicit Euler step that brought the state to t_k.
+At t = 0 they are those of the settled state with zero input. One physics step costs one
+forward pass, split as ``mj_step2`` (actuation, acceleration, constraints, integration) then
+``mj_step1`` (positions, velocities, collisions at the new state).
+
+Inputs are held constant over a communication step (zero-order hold).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Mapping
+
+import mujoco
+import numpy as np
+from mujoco import rollout
+
+from .config import ModelConfig, model_config
+from .errors import SimulationError
+from .interface import G_STANDARD, INPUT_NAMES, OUTPUT_NAMES, SEGMENTS_ALL, SEGMENTS_ROT
+from .scene import BASE_INERTIA_KG_M2, BASE_MASS_KG, SceneInfo, build_scene
+
+SETTLE_S = 12.0
+"""Simulated settling time before t = 0 (s)."""
+STATE_SPEC = mujoco.mjtState.mjSTATE_INTEGRATION
+_ACC_LIMIT = 1e4  # m/s2: a model beyond this is reported unstable
+
+
+def _quat_rotvec(q: np.ndarray) -> np.ndarray:
+    """Rotation vectors of unit quaternions ``q`` (..., 4) with w first."""
+    q = np.where(q[..., :1] < 0, -q, q)
+    v = q[..., 1:]
+    s = np.linalg.norm(v, axis=-1, keepdims=True)
+    angle = 2.0 * np.arctan2(s, q[..., :1])
+    scale = np.where(s > 1e-12, angle / np.maximum(s, 1e-300), 2.0)
+    return v * scale
+
+
+def _quat_mul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    w1, x1, y1, z1 = np.moveaxis(a, -1, 0)
+    w2, x2, y2, z2 = np.moveaxis(b, -1, 0)
+    return np.stack([w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2,
+                     w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
+                     w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2,
+                     w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2], axis=-1)
+
+
+def _quat_conj(q: np.ndarray) -> np.ndarray:
+    return q * np.array([1.0, -1.0, -1.0, -1.0])
+
+
+def _rotate_inv(q: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """Express world vectors ``v`` (..., 3) in the frame of quaternion ``q`` (..., 4)."""
+    qv = np.concatenate([np.zeros(v.shape[:-1] + (1,)), v], axis=-1)
+    return _quat_mul(_quat_mul(_quat_conj(q), qv), q)[..., 1:]
+
+
+@dataclass(frozen=True)
+class _SensorMap:
+    """Addresses of the named sensors in ``sensordata``."""
+
+    adr: dict[str, slice]
+
+    @classmethod
+    def of(cls, model: mujoco.MjModel) -> "_SensorMap":
+        out = {}
+        for i in range(model.nsensor):
+            a, n = model.sensor_adr[i], model.sensor_dim[i]
+            out[model.sensor(i).name] = slice(int(a), int(a + n))
+        return cls(out)
+
+    def __call__(self, sd: np.ndarray, name: str) -> np.ndarray:
+        return sd[..., self.adr[name]]
+
+
+class OutputMap:
+    """Turns sensor records into the contract outputs (vectorised over time).
+
+    ``posvel`` rows supply position/velocity outputs, ``acc`` rows acceleration/force ones;
+    see the module docstring for the timing.
+    """
+
+    def __init__(self, model: mujoco.MjModel, scene: SceneInfo, sd0: np.ndarray) -> None:
+        self.s = _SensorMap.of(model)
+        self.scene = scene
+        self.quat0 = {seg: self.s(sd0, f"{seg}-quat").copy() for seg in SEGMENTS_ROT}
+        self.pos0 = {seg: self.s(sd0, f"{seg}-pos").copy() for seg in SEGMENTS_ALL}
+        self.gravity = np.array([0.0, 0.0, -G_STANDARD])
+        self.restraints = [(name, part, axis, pos0) for name, part, _, axis, pos0
+                           in scene.restraints]
+
+    def part_forces(self, acc: np.ndarray) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+        """Force (N) and moment about the seat reference point (N.m) of the occupant on
+        each seat part, in seat axes."""
+        q_seat = self.s(acc, "seat-quat")
+        p_seat = self.s(acc, "seat-pos")
+        out = {}
+        for part in ("pan", "backrest", "floor"):
+            block = self.s(acc, f"{part}-contact")
+            f_w, t_w, p_w = block[..., 0:3], block[..., 3:6], block[..., 6:9]
+            f = _rotate_inv(q_seat, f_w)
+            m = _rotate_inv(q_seat, t_w + np.cross(p_w - p_seat, f_w))
+            out[part] = [f, m]
+        for name, part, axis, pos0 in self.restraints:
+            fr = self.s(acc, f"{name}-force")  # force on the body along the axis (seat frame)
+            f = -fr * axis  # on the seat
+            # the restraint acts at the body site; its lever arm is taken at t = 0 (the
+            # motion of the site is mm, the arm about 0.3 m: error < 1 %)
+            out[part][0] = out[part][0] + f
+            out[part][1] = out[part][1] + np.cross(pos0, f)
+        return {k: (v[0], v[1]) for k, v in out.items()}
+
+    def outputs(self, posvel: np.ndarray, acc: np.ndarray) -> np.ndarray:
+        """Contract outputs for sensor rows ``posvel`` and ``acc`` (same leading shape)."""
+        cols: dict[str, np.ndarray] = {}
+        for seg in SEGMENTS_ALL:
+            a = self.s(acc, f"{seg}-acc") + self.gravity
+            for k, ax in enumerate("xyz"):
+                cols[f"{seg}.a_{ax}"] = a[..., k]
+        for seg in SEGMENTS_ROT:
+            w = self.s(posvel, f"{seg}-angvel")
+            al = self.s(acc, f"{seg}-angacc")
+            dq = _quat_mul(self.s(posvel, f"{seg}-quat"), _quat_conj(self.quat0[seg]))
+            r = _quat_rotvec(dq)
+            for k, ax in enumerate("xyz"):
+                cols[f"{seg}.omega_{ax}"] = w[..., k]
+                cols[f"{seg}.alpha_{ax}"] = al[..., k]
+                cols[f"{seg}.r_{ax}"] = r[..., k]
+        for seg in SEGMENTS_ALL:
+            dpos = self.s(posvel, f"{seg}-pos") - self.pos0[seg]
+            for k, ax in enumerate("xyz"):
+                cols[f"{seg}.d_{ax}"] = dpos[..., k]
+        parts = self.part_forces(acc)
+        f_tot = sum(v[0] for v in parts.values())
+        m_tot = sum(v[1] for v in parts.values())
+        for k, ax in enumerate("xyz"):
+            cols[f"seat.F_{ax}"] = f_tot[..., k]
+        for k, ax in enumerate("xyz"):
+            cols[f"seat.M_{ax}"] = m_tot[..., k]
+        for part, (f, _) in parts.items():
+            for k, ax in enumerate("xyz"):
+                cols[f"contact.{part}.F_{ax}"] = f[..., k]
+        return np.stack([cols[n] for n in OUTPUT_NAMES], axis=-1)
+
+
+class Simulator:
+    """One occupant-on-seat model, settled at t = 0, advanced by communication steps.
+
+    Parameters
+    ----------
+    parameters : mapping, optional
+        FMU-named parameters (``contact_model``, ``body.mass`` ...); checked by
+        :func:`seatmodel.config.model_config`.
+    rigid : bool
+        Test-only: locked joints and stiff contacts (rigid-body limit).
+    """
+
+    input_names = INPUT_NAMES
+    output_names = OUTPUT_NAMES
+
+    def __init__(self, parameters: Mapping[str, object] | None = None, *,
+                 contact_model: str | None = None, rigid: bool = False,
+                 config: ModelConfig | None = None) -> None:
+        self.config = config or model_config(parameters, contact_model, rigid=rigid)
+        self.scene = build_scene(self.config)
+        self.model = mujoco.MjModel.from_xml_string(self.scene.xml)
+        self.data = mujoco.MjData(self.model)
+        self._drive = np.array([self.model.actuator(n).id for n in self.scene.drive_actuators])
+        self._gain = np.array([BASE_MASS_KG] * 3 + [BASE_INERTIA_KG_M2] * 3)
+        self._settle()
+        self.reset()
+
+    # -- settling -----------------------------------------------------------------------
+    def _settle(self) -> None:
+        """Find the static equilibrium before t = 0.
+
+        The occupant is released 1 mm above the seat and sinks into the cushions for
+        ``SETTLE_S`` seconds. Then each reflex controller's setpoint is moved to the joint
+        angle reached and its integrator is loaded with the torque it delivers, so that the
+        equilibrium holds without any controller error; one more second confirms it.
+        """
+        m, d = self.model, self.data
+        mujoco.mj_resetData(m, d)
+        self._bias = np.zeros(6)
+        mujoco.mj_forward(m, d)
+        per_second = int(round(1.0 / m.opt.timestep))
+        for k in range(int(round(SETTLE_S)) * per_second):
+            mujoco.mj_step(m, d)
+            if (k + 1) % per_second == 0:
+                self._recentre_base()
+        if not np.all(np.isfinite(d.qpos)):
+            raise SimulationError("the occupant did not settle (non-finite state)")
+        for _ in range(2):
+            self._freeze_setpoints()
+            for _ in range(per_second):
+                mujoco.mj_step(m, d)
+            self._recentre_base()
+        d.time = 0.0
+        mujoco.mj_forward(m, d)
+        self._ctrl0 = d.ctrl.copy()
+        self._state0 = self._get_raw_state()
+        self._sd0 = d.sensordata.copy()
+        self.outmap = OutputMap(m, self.scene, self._sd0)
+
+    def _freeze_setpoints(self) -> None:
+        m, d = self.model, self.data
+        mujoco.mj_forward(m, d)
+        for i in range(m.nu):
+            name = m.actuator(i).name
+            if not (name.startswith("pid_") or name.startswith("head_space_")):
+                continue
+            force = float(d.actuator_force[i])
+            kp, ki = m.actuator_gainprm[i, 4], m.actuator_gainprm[i, 5]
+            length = float(d.actuator_length[i])
+            adr = m.actuator_actadr[i]
+            if ki > 0:
+                d.ctrl[i] = length
+                d.act[adr] = force / ki
+            else:
+                d.ctrl[i] = length + force / kp
+        mujoco.mj_forward(m, d)
+
+    def _recentre_base(self) -> None:
+        """Put the seat base back at the origin at rest, moving the occupant with it, and
+        compensate the occupant's static load on the base (a constant control offset)."""
+        m, d = self.model, self.data
+        base, occ = m.joint("seat_free"), m.joint("pelvis_free")
+        qa, va = base.qposadr[0], base.dofadr[0]
+        qo, vo = occ.qposadr[0], occ.dofadr[0]
+        d.qpos[qo:qo + 3] -= d.qpos[qa:qa + 3]
+        d.qvel[vo:vo + 3] -= d.qvel[va:va + 3]
+        d.qpos[qa:qa + 7] = [0, 0, 0, 1, 0, 0, 0]
+        d.qvel[va:va + 6] = 0.0
+        d.ctrl[self._drive] = 0.0
+        mujoco.mj_forward(m, d)
+        # with zero drive the base accelerates by (occupant's force) / (base mass or inertia)
+        self._bias = -d.qacc[va:va + 6].copy()
+        d.ctrl[self._drive] = self._bias
+
+    # -- state ---------------------------------------------------------------------------
+    def _get_raw_state(self) -> np.ndarray:
+        size = mujoco.mj_stateSize(self.model, STATE_SPEC)
+        out = np.empty(size)
+        mujoco.mj_getState(self.model, self.data, out, STATE_SPEC)
+        return out
+
+    def reset(self) -> None:
+        """Back to the settled state at t = 0 with zero input."""
+        mujoco.mj_setState(self.model, self.data, self._state0, STATE_SPEC)
+        self.data.ctrl[:] = self._ctrl0
+        mujoco.mj_forward(self.model, self.data)
+        self._acc_rows = self.data.sensordata.copy()
+
+    @property
+    def time(self) -> float:
+        """Time since t = 0 (s)."""
+        return float(self.data.time)
+
+    def get_state(self) -> bytes:
+        """Complete state (MuJoCo integration state incl. actuator states and warm start,
+        the last step's acceleration sensors), bit-exact on restore."""
+        return np.concatenate([self._get_raw_state(), self._acc_rows]).tobytes()
+
+    def set_state(self, state: bytes) -> None:
+        arr = np.frombuffer(state, dtype=np.float64)
+        n = mujoco.mj_stateSize(self.model, STATE_SPEC)
+        if arr.size != n + self.model.nsensordata:
+            raise ValueError(f"state has {arr.size} values, this model needs "
+                             f"{n + self.model.nsensordata}")
+        mujoco.mj_setState(self.model, self.data, arr[:n].copy(), STATE_SPEC)
+        mujoco.mj_step1(self.model, self.data)
+        self._acc_rows = arr[n:].copy()
+
+    # -- stepping ------------------------------------------------------------------------
+    def advance(self, inputs: np.ndarray, dt_s: float) -> None:
+        """Hold ``inputs`` (6 seat accelerations, contract order) for ``dt_s`` seconds.
+
+        Advances by whole physics steps plus one shorter last step, so that the model
+        time moves by exactly ``dt_s``. Raises ``ValueError`` for non-finite inputs or a
+        non-positive step, :class:`SimulationError` when the physics becomes invalid.
+        """
+        u = np.asarray(inputs, dtype=float).reshape(-1)
+        if u.shape != (6,):
+            raise ValueError(f"inputs must have 6 values ({', '.join(INPUT_NAMES)}), got {u.shape}")
+        if not np.all(np.isfinite(u)):
+            bad = [n for n, v in zip(INPUT_NAMES, u) if not math.isfinite(v)]
+            raise ValueError(f"non-finite input {', '.join(bad)}")
+        if not (math.isfinite(dt_s) and dt_s > 0.0):
+            raise ValueError(f"step size must be positive and finite, got {dt_s}")
+        m, d = self.model, self.data
+        d.ctrl[self._drive] = u + self._bias
+        h = m.opt.timestep
+        target = d.time + dt_s
+        n_full = int(math.floor(dt_s / h * (1.0 + 1e-12)))
+        for _ in range(n_full):
+            mujoco.mj_step2(m, d)
+            self._acc_rows[:] = d.sensordata
+            mujoco.mj_step1(m, d)
+        rest = target - d.time
+        if rest > 1e-9 * h:
+            m.opt.timestep = rest
+            try:
+                mujoco.mj_step2(m, d)
+                self._acc_rows[:] = d.sensordata
+                mujoco.mj_step1(m, d)
+            finally:
+                m.opt.timestep = h
+        d.time = target
+        self._check()
+
+    def _check(self) -> None:
+        d = self.data
+        if not (np.all(np.isfinite(d.qpos)) and np.all(np.isfinite(d.qvel))
+                and np.all(np.abs(d.qacc) < _ACC_LIMIT)):
+            raise SimulationError(f"the model went unstable at t = {d.time:.4f} s "
+                                  "(non-finite or excessive state); reduce solver.dt or the input")
+
+    def outputs(self) -> np.ndarray:
+        """Current contract outputs, in :data:`OUTPUT_NAMES` order."""
+        return self.outmap.outputs(self.data.sensordata, self._acc_rows)
