@@ -228,7 +228,7 @@ def build_scene(config: ModelConfig, control: PosturalControl | None = None) -> 
         frame = ET.SubElement(backrest, "body", name="foam_frame",
                               pos=_fmt(up_back * (height / 2) - back_normal * foam.thickness_m),
                               quat=_fmt(_quat(r_back)))
-        add_foam_backrest(frame, foam)
+        add_foam_backrest(frame, foam, contype=2, conaffinity=2)
     floor = ET.SubElement(seat, "body", name="floor", pos="0 0 0")
     floor_z = lowest_along(layout.contacts, np.array([0, 0, 1.0]), "floor") - 0.001
     ET.SubElement(floor, "geom", name="floor", type="box", size="0.35 0.35 0.02",

@@ -328,3 +328,141 @@ class Simulator:
     def outputs(self) -> np.ndarray:
         """Current contract outputs, in :data:`OUTPUT_NAMES` order."""
         return self.outmap.outputs(self.data.sensordata, self._acc_rows)
+
+
+def make_model(parameters: Mapping[str, object], resources_dir: str | None = None) -> Simulator:
+    """FMU factory: a settled :class:`Simulator` for FMU-named ``parameters``
+    (``resources_dir`` is accepted for the FMU protocol; the model is generated in code)."""
+    return Simulator(parameters)
+
+
+class Result:
+    """Time series of one simulation, addressed by contract names.
+
+    ``result.time`` (s); ``result["head.a_x"]`` etc. for every output in
+    :data:`OUTPUT_NAMES`, and the inputs ``result["seat.a_x"]`` ... as applied.
+    """
+
+    def __init__(self, time: np.ndarray, inputs: np.ndarray, outputs: np.ndarray,
+                 config: ModelConfig) -> None:
+        self.time = time
+        self.inputs = inputs
+        self.outputs = outputs
+        self.config = config
+        self._index = {n: i for i, n in enumerate(OUTPUT_NAMES)}
+        self._in_index = {n: i for i, n in enumerate(INPUT_NAMES)}
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        if name == "time":
+            return self.time
+        if name in self._index:
+            return self.outputs[:, self._index[name]]
+        if name in self._in_index:
+            return self.inputs[:, self._in_index[name]]
+        raise KeyError(f"unknown variable {name!r}")
+
+    def __contains__(self, name: str) -> bool:
+        return name == "time" or name in self._index or name in self._in_index
+
+    def keys(self) -> list[str]:
+        return ["time", *INPUT_NAMES, *OUTPUT_NAMES]
+
+    def to_structured(self) -> np.ndarray:
+        """As a numpy structured array with ``time`` first (fmpy's result layout)."""
+        names = self.keys()
+        arr = np.empty(len(self.time), dtype=[(n, "f8") for n in names])
+        for n in names:
+            arr[n] = self[n]
+        return arr
+
+
+def _check_inputs(time: np.ndarray, seat_acc: np.ndarray) -> float:
+    if time.ndim != 1 or time.size < 2:
+        raise ValueError(f"time must be a 1-D array of at least 2 samples, got shape {time.shape}")
+    if seat_acc.ndim != 2 or seat_acc.shape != (time.size, 6):
+        raise ValueError(f"seat_acc must have shape (len(time), 6) = ({time.size}, 6) with columns "
+                         f"{', '.join(INPUT_NAMES)}; got {seat_acc.shape}")
+    if not np.all(np.isfinite(time)):
+        raise ValueError("time contains NaN or Inf")
+    bad = ~np.isfinite(seat_acc)
+    if bad.any():
+        row, col = np.argwhere(bad)[0]
+        raise ValueError(f"seat_acc contains NaN or Inf (first at sample {row}, column "
+                         f"{INPUT_NAMES[col]}; {int(bad.sum())} values in all)")
+    steps = np.diff(time)
+    dt = float(steps.mean())
+    if not dt > 0 or np.max(np.abs(steps - dt)) > 1e-6 * dt:
+        raise ValueError("time must be uniformly sampled and increasing")
+    return dt
+
+
+def simulate(time, seat_acc, contact_model: str = "MB_shear",
+             parameters: Mapping[str, object] | None = None, *, rigid: bool = False) -> Result:
+    """Run the occupant model on a seat acceleration record.
+
+    Parameters
+    ----------
+    time : array (N,)
+        Uniformly sampled time (s); the model starts settled at ``time[0]``.
+    seat_acc : array (N, 6)
+        Seat-base accelerations ``a_x, a_y, a_z`` (m/s2) and ``alpha_x, alpha_y, alpha_z``
+        (rad/s2) in seat axes; sample k is held from ``time[k]`` to ``time[k+1]``.
+    contact_model : {"MB_friction", "MB_shear", "FE"}
+    parameters : dict, optional
+        FMU-named parameters (``body.mass``, ``posture`` ...).
+    rigid : bool
+        Test-only rigid-body limit (locked joints, stiff contacts).
+
+    Returns
+    -------
+    Result
+        Outputs at every ``time`` sample with the FMU's names; the same numbers as the FMU
+        driven with the same inputs at the same communication step.
+    """
+    time = np.asarray(time, dtype=float)
+    seat_acc = np.asarray(seat_acc, dtype=float)
+    dt = _check_inputs(time, seat_acc)
+    sim = Simulator(parameters, contact_model=contact_model, rigid=rigid)
+    h = sim.model.opt.timestep
+    ratio = dt / h
+    n_sub = int(round(ratio))
+    if n_sub >= 1 and abs(ratio - n_sub) < 1e-9 * max(1.0, ratio):
+        out = _rollout(sim, seat_acc, n_sub)
+    else:  # communication step not a multiple of the physics step: step like the FMU
+        out = np.empty((time.size, len(OUTPUT_NAMES)))
+        out[0] = sim.outputs()
+        for k in range(1, time.size):
+            sim.advance(seat_acc[k - 1], time[k] - time[k - 1])
+            out[k] = sim.outputs()
+    return Result(time.copy(), seat_acc.copy(), out, sim.config)
+
+
+def _rollout(sim: Simulator, seat_acc: np.ndarray, n_sub: int) -> np.ndarray:
+    """All physics steps in one ``mujoco.rollout`` call; outputs with the module's timing."""
+    m, d = sim.model, sim.data
+    n = seat_acc.shape[0]
+    nstep = (n - 1) * n_sub
+    control = np.tile(sim._ctrl0, (nstep, 1))
+    control[:, sim._drive] = np.repeat(seat_acc[:-1], n_sub, axis=0) + sim._bias
+    spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
+    x0 = np.empty(mujoco.mj_stateSize(m, spec))
+    mujoco.mj_getState(m, d, x0, spec)
+    sd_start, acc_start = d.sensordata.copy(), sim._acc_rows.copy()
+    state, sd = rollout.rollout(m, d, x0[None], control[None],
+                                initial_warmstart=d.qacc_warmstart[None].copy())
+    state, sd = state[0], sd[0]
+    # sensordata row j: positions/velocities at step j's start, accelerations of step j
+    posvel = np.empty((n, m.nsensordata))
+    acc = np.empty((n, m.nsensordata))
+    posvel[0], acc[0] = sd_start, acc_start
+    acc[1:] = sd[n_sub - 1::n_sub]
+    posvel[1:-1] = sd[n_sub::n_sub]
+    # the last communication point needs the sensors at the final state
+    mujoco.mj_setState(m, d, state[-1], spec)
+    mujoco.mj_step1(m, d)
+    posvel[-1] = d.sensordata
+    out = sim.outmap.outputs(posvel, acc)
+    if not np.all(np.isfinite(out)) or np.any(np.abs(acc) > 1e6):
+        bad = int(np.argmax(~np.all(np.isfinite(out), axis=1)))
+        raise SimulationError(f"the model went unstable near t = {bad * n_sub * m.opt.timestep:.3f} s")
+    return out
