@@ -595,9 +595,25 @@ class CoSimulation:
         return out
 
 
-def simulate_system(fmus: Mapping[str, str | os.PathLike], stop_time: float, step_size: float,
-                    **kwargs) -> np.ndarray:
-    """Build a :class:`CoSimulation`, run it to ``stop_time`` (s), close it, return the result."""
+def _simulate_here(fmus, stop_time, step_size, kwargs):
     with CoSimulation(fmus, step_size, **kwargs) as sim:
         return sim.run(stop_time)
 
+
+def simulate_system(fmus: Mapping[str, str | os.PathLike], stop_time: float, step_size: float,
+                    *, isolated: bool = False, **kwargs) -> np.ndarray:
+    """Build a :class:`CoSimulation`, run it to ``stop_time`` (s), close it, return the result.
+
+    ``kwargs`` are those of :class:`CoSimulation`. With ``isolated=True`` the run happens
+    in a fresh (spawned) Python process. Use it for pythonfmu FMUs with many variables:
+    with pythonfmu 0.7.0 a second instance of such an FMU in one process (after the first
+    was freed, or beside it) crashes or hangs in ``fmi2Instantiate``.
+    """
+    if not isolated:
+        return _simulate_here(fmus, stop_time, step_size, kwargs)
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
+    with ProcessPoolExecutor(max_workers=1,
+                             mp_context=multiprocessing.get_context("spawn")) as pool:
+        return pool.submit(_simulate_here, dict(fmus), stop_time, step_size, kwargs).result()
