@@ -84,7 +84,10 @@ def model_config(parameters: Mapping[str, object] | None = None,
             if not isinstance(value, (str, int)) or isinstance(value, bool):
                 raise ValueError(f"parameter {name!r} must be an item name or value, "
                                  f"got {value!r}")
-            kwargs[name] = enum_name(_ENUM_OF[name], value)
+            try:
+                kwargs[name] = enum_name(_ENUM_OF[name], value)
+            except ValueError as exc:
+                raise ValueError(f"parameter {name!r}: {exc}") from None
             continue
         try:
             x = float(value)  # type: ignore[arg-type]

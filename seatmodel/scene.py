@@ -60,6 +60,8 @@ PLATE_MASS_KG = 0.25
 CONTACT_SOLREF = "0.004 1"
 FRICTION_SOLREF = "0.002 1"
 CONTACT_SOLIMP = "0.95 0.99 0.001 0.5 2"
+#: Test-only rigid limit: impedance near 1 enforces the contact at acceleration level.
+RIGID_SOLREF, RIGID_SOLIMP = "0.002 1", "0.99999 0.99999 0.001 0.5 2"
 
 #: Restraint points of MB_shear: name -> (occupant site, seat part)
 RESTRAINT_POINTS = (("thigh_l", "pan"), ("thigh_r", "pan"), ("pelvis", "pan"), ("back", "backrest"))
@@ -318,6 +320,8 @@ def build_scene(config: ModelConfig, control: PosturalControl | None = None) -> 
     for c in layout.contacts:
         part = c.surface
         if part == "floor":
+            if rigid:  # a rigid body on pan, backrest and floor at once is wedged
+                continue
             geom2, mu = "floor", max(config.friction, 1.0)
         elif c.name in plate_of and not (fe and part == "backrest"):
             geom2 = plate_of[c.name]
@@ -329,8 +333,9 @@ def build_scene(config: ModelConfig, control: PosturalControl | None = None) -> 
         ET.SubElement(contact_el, "pair", name=f"{c.name}-{geom2}", geom1=c.name, geom2=geom2,
                       condim="3" if mu > 0 else "1",
                       friction=f"{max(mu, 1e-6):g} {max(mu, 1e-6):g} 0.005 0.0001 0.0001",
-                      solref=CONTACT_SOLREF, solreffriction=FRICTION_SOLREF,
-                      solimp=CONTACT_SOLIMP)
+                      solref=RIGID_SOLREF if rigid else CONTACT_SOLREF,
+                      solreffriction=RIGID_SOLREF if rigid else FRICTION_SOLREF,
+                      solimp=RIGID_SOLIMP if rigid else CONTACT_SOLIMP)
 
     # --- restraint points -------------------------------------------------------------------
     pan_axes = {"x": r_pan[:, 0], "y": np.array([0.0, 1.0, 0.0])}

@@ -1,0 +1,33 @@
+"""Shared fixtures: cached lab runs of the occupant model (60 s, as the reference experiments)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from seatmodel.excitation import lab_input, random_noise
+from seatmodel.simulator import simulate
+
+FS_HZ = 1000.0
+LAB_DURATION_S = 60.0
+
+
+class LabRuns:
+    """Runs of ``simulate`` on the lab signal, computed once per session and reused."""
+
+    def __init__(self) -> None:
+        self._cache: dict = {}
+
+    def __call__(self, contact_model: str, axis: str, rms: float = 0.3, seed: int = 0,
+                 duration: float = LAB_DURATION_S, **parameters):
+        key = (contact_model, axis, rms, seed, duration, tuple(sorted(parameters.items())))
+        if key not in self._cache:
+            t = np.arange(int(round(duration * FS_HZ))) / FS_HZ
+            acc = lab_input(random_noise(duration, FS_HZ, rms=rms, seed=seed), axis)
+            self._cache[key] = simulate(t, acc, contact_model, parameters or None)
+        return self._cache[key]
+
+
+@pytest.fixture(scope="session")
+def lab_runs() -> LabRuns:
+    return LabRuns()

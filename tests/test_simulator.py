@@ -1,0 +1,208 @@
+"""Mechanics the occupant model must obey (issue: seated human model, acceptance)."""
+
+from __future__ import annotations
+
+import itertools
+import math
+
+import numpy as np
+import pytest
+
+from seatmodel.analysis import transmissibility
+from seatmodel.config import BACKREST_SUPPORTS, CONTACT_MODELS, POSTURES
+from seatmodel.errors import SimulationError
+from seatmodel.excitation import lab_input, random_noise
+from seatmodel.interface import G_STANDARD, OUTPUT_NAMES
+from seatmodel.simulator import Simulator, simulate
+
+FS = 1000.0
+
+
+def _zero_run(contact_model, duration=20.0, **params):
+    t = np.arange(int(duration * FS) + 1) / FS
+    return simulate(t, np.zeros((t.size, 6)), contact_model, params or None)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("contact_model,posture,support",
+                         list(itertools.product(CONTACT_MODELS, POSTURES, BACKREST_SUPPORTS)))
+def test_static_equilibrium(contact_model, posture, support):
+    """20 s of zero input: the seat carries the body weight, nothing moves."""
+    r = _zero_run(contact_model, posture=posture, backrest_support=support)
+    weight = 75.0 * G_STANDARD
+    assert np.all(np.abs(r["seat.F_z"] + weight) < 0.005 * weight)
+    parts = r["contact.pan.F_z"] + r["contact.backrest.F_z"] + r["contact.floor.F_z"]
+    np.testing.assert_allclose(parts, r["seat.F_z"], atol=1e-9)
+    d_pelvis = np.sqrt(sum(r[f"pelvis.d_{a}"] ** 2 for a in "xyz"))
+    assert d_pelvis.max() < 1e-3
+    r_head = np.sqrt(sum(r[f"head.r_{a}"] ** 2 for a in "xyz"))
+    assert np.degrees(r_head.max()) < 0.5
+    for seg in ("pelvis", "trunk", "head", "knee_l", "knee_r"):
+        for a in "xyz":
+            assert np.abs(r[f"{seg}.a_{a}"]).max() < 0.01, (seg, a)
+
+
+def test_static_load_scales_with_body_mass():
+    r = _zero_run("MB_shear", duration=1.0, **{"body.mass": 100.0, "body.stature": 1.9})
+    assert r["seat.F_z"][0] == pytest.approx(-100.0 * G_STANDARD, rel=0.005)
+    assert abs(r["seat.F_x"][0]) < 0.01 * 100 * G_STANDARD
+
+
+@pytest.mark.parametrize("axis", ["x", "y", "z"])
+def test_rigid_limit(axis):
+    """Joints locked and contacts stiff: the pelvis moves with the seat (T = 1 within 2 %)."""
+    t = np.arange(int(30 * FS)) / FS
+    acc = lab_input(random_noise(30.0, FS, rms=0.3, seed=1), axis)
+    r = simulate(t, acc, "MB_shear", rigid=True)
+    f, h, coh = transmissibility(r[f"seat.a_{axis}"], r[f"pelvis.a_{axis}"], FS)
+    band = (f >= 0.5) & (f <= 12.0)
+    assert np.all(np.abs(np.abs(h[band]) - 1.0) < 0.02)
+    assert np.all(coh[band] > 0.99)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("contact_model", CONTACT_MODELS)
+@pytest.mark.parametrize("axis", ["x", "y", "z"])
+def test_low_frequency_limit(lab_runs, contact_model, axis):
+    """A body that stays on the seat follows it at 0.1-0.5 Hz."""
+    r = lab_runs(contact_model, axis)
+    for seg in ("pelvis", "trunk", "head"):
+        f, h, _ = transmissibility(r[f"seat.a_{axis}"], r[f"{seg}.a_{axis}"], FS)
+        low = (f >= 0.1) & (f <= 0.5)
+        mag = np.abs(h[low])
+        assert np.all((mag > 0.9) & (mag < 1.1)), (seg, mag.min(), mag.max())
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("contact_model", CONTACT_MODELS)
+@pytest.mark.parametrize("axis", ["x", "y", "z"])
+@pytest.mark.parametrize("rms", [0.3, 2.0])
+def test_stability_and_no_drift(lab_runs, contact_model, axis, rms):
+    r = lab_runs(contact_model, axis, rms=rms)
+    assert np.all(np.isfinite(r.outputs))
+    # the body stays on the seat: no drift beyond the cushion and restraint compliance
+    d = np.abs(np.stack([r[f"pelvis.d_{a}"] for a in "xyz"]))
+    assert d.max() < 0.05
+    if contact_model == "MB_friction":
+        assert np.abs(r["pelvis.d_y"]).max() < 0.02
+    # no trend: the last 10 s mean displacement is near zero
+    tail = r.time > r.time[-1] - 10.0
+    assert np.abs(r[f"pelvis.d_{axis}"][tail].mean()) < 0.005
+
+
+def test_deterministic():
+    t = np.arange(3000) / FS
+    acc = lab_input(random_noise(3.0, FS, seed=3), "y")
+    a = simulate(t, acc, "MB_friction")
+    b = simulate(t, acc, "MB_friction")
+    assert np.array_equal(a.outputs, b.outputs)
+
+
+def test_simulate_equals_stepping():
+    """simulate (rollout) and the FMU's step-by-step path give the same numbers."""
+    t = np.arange(1500) / FS
+    acc = lab_input(random_noise(1.5, FS, seed=4), "x")
+    acc[:, 5] = 0.05 * np.sin(2 * np.pi * 2 * t)
+    r = simulate(t, acc, "MB_shear")
+    sim = Simulator({"contact_model": "MB_shear"})
+    rows = [sim.outputs()]
+    for k in range(1, t.size):
+        sim.advance(acc[k - 1], 1e-3)
+        rows.append(sim.outputs())
+    np.testing.assert_allclose(np.array(rows), r.outputs, rtol=0, atol=1e-9)
+
+
+def test_any_step_advances_exactly():
+    sim = Simulator({"contact_model": "MB_shear"})
+    u = np.array([0.2, 0.0, 0.1, 0.0, 0.0, 0.0])
+    for dt in (0.0005, 0.0045, 0.001 + 1e-15, 0.0023, 0.01):
+        t0 = sim.time
+        sim.advance(u, dt)
+        assert sim.time == t0 + dt
+    assert sim.model.opt.timestep == 0.001
+
+
+def test_half_millisecond_steps_agree():
+    """Communication steps of 1 ms and 0.5 ms (inputs held) give close results."""
+    t = np.arange(2001) / FS
+    acc = lab_input(random_noise(2.001, FS, band=(0.5, 8.0), seed=5), "z")
+    a = Simulator({"contact_model": "MB_shear"})
+    b = Simulator({"contact_model": "MB_shear"})
+    i = OUTPUT_NAMES.index("head.d_z")
+    worst = 0.0
+    for k in range(1, t.size):
+        a.advance(acc[k - 1], 1e-3)
+        b.advance(acc[k - 1], 5e-4)
+        b.advance(acc[k - 1], 5e-4)
+        worst = max(worst, abs(a.outputs()[i] - b.outputs()[i]))
+    scale = np.abs(a.outputs()[i]) + 1e-4
+    assert worst < 0.05 * max(scale, 1e-3)
+
+
+def test_state_round_trip_is_bit_exact():
+    sim = Simulator({"contact_model": "MB_friction"})
+    u = np.array([0.3, -0.2, 0.1, 0.0, 0.01, 0.0])
+    for _ in range(50):
+        sim.advance(u, 1e-3)
+    saved = sim.get_state()
+    first = []
+    for _ in range(30):
+        sim.advance(u, 1e-3)
+        first.append(sim.outputs())
+    sim.set_state(saved)
+    second = []
+    for _ in range(30):
+        sim.advance(u, 1e-3)
+        second.append(sim.outputs())
+    assert np.array_equal(np.array(first), np.array(second))
+
+
+@pytest.mark.parametrize("bad,match", [
+    (lambda a: a.__setitem__((5, 2), np.nan), "NaN"),
+    (lambda a: a.__setitem__((7, 0), np.inf), "Inf"),
+])
+def test_bad_input_values(bad, match):
+    t = np.arange(100) / FS
+    acc = np.zeros((100, 6))
+    bad(acc)
+    with pytest.raises(ValueError, match=match):
+        simulate(t, acc)
+
+
+def test_bad_input_shapes_and_names():
+    t = np.arange(100) / FS
+    with pytest.raises(ValueError, match="shape"):
+        simulate(t, np.zeros((100, 3)))
+    with pytest.raises(ValueError, match="contact_model"):
+        simulate(t, np.zeros((100, 6)), "MB_glue")
+    with pytest.raises(ValueError, match="unknown parameter 'body.weight'"):
+        simulate(t, np.zeros((100, 6)), parameters={"body.weight": 70})
+    with pytest.raises(ValueError, match="body.mass"):
+        simulate(t, np.zeros((100, 6)), parameters={"body.mass": 300})
+    with pytest.raises(ValueError, match="uniformly"):
+        simulate(np.r_[t[:50], t[50:] * 1.01], np.zeros((100, 6)))
+    sim = Simulator()
+    with pytest.raises(ValueError, match="seat.a_y"):
+        sim.advance([0, math.nan, 0, 0, 0, 0], 1e-3)
+    with pytest.raises(ValueError, match="step size"):
+        sim.advance(np.zeros(6), 0.0)
+
+
+def test_instability_is_reported_not_returned_as_nan():
+    t = np.arange(400) / FS
+    acc = np.zeros((400, 6))
+    acc[100:, 2] = 5e5  # absurd shock: 50000 g
+    with pytest.raises(SimulationError, match="unstable"):
+        simulate(t, acc)
+
+
+@pytest.mark.slow
+def test_friction_restricts_trunk_pitch_in_fore_aft(lab_runs):
+    """Seed paper: MB_friction allows less trunk rotation than MB_shear (fore-aft, < 3 Hz)."""
+    f_ = {}
+    for cm in ("MB_friction", "MB_shear"):
+        r = lab_runs(cm, "x")
+        f, h, _ = transmissibility(r["seat.a_x"], r["trunk.r_y"], FS)
+        band = (f >= 0.3) & (f <= 3.0)
+        f_[cm] = np.nanmean(np.abs(h[band]))
+    assert f_["MB_friction"] < f_["MB_shear"], f_
