@@ -46,7 +46,7 @@ from xml.sax.saxutils import quoteattr
 
 import numpy as np
 
-from seatmodel.cosim.harness import CoSimulation
+from seatmodel.cosim.harness import CoSimulation, simulate_system
 
 __all__ = ["SspSystem", "write_ssp", "read_ssp", "simulate_ssp", "NS"]
 
@@ -275,10 +275,12 @@ def read_ssp(path: str | os.PathLike, directory: str | os.PathLike) -> SspSystem
 
 def simulate_ssp(path: str | os.PathLike, step_size: float, *, stop_time: float | None = None,
                  parameter_set: str | None = None, method: str = "jacobi",
-                 record: Sequence[str] | None = None) -> np.ndarray:
+                 record: Sequence[str] | None = None, isolated: bool = False) -> np.ndarray:
     """Run an SSP with the harness (default Jacobi, as ecos); return the recorded result.
 
-    ``stop_time`` defaults to the DefaultExperiment's. Extracted files are removed.
+    ``stop_time`` defaults to the DefaultExperiment's; ``isolated`` runs it in a fresh
+    process (see :func:`~seatmodel.cosim.harness.simulate_system`). Extracted files are
+    removed afterwards.
     """
     tmp = tempfile.mkdtemp(prefix="ssp_")
     try:
@@ -286,9 +288,9 @@ def simulate_ssp(path: str | os.PathLike, step_size: float, *, stop_time: float 
         stop = stop_time if stop_time is not None else sys_.stop_time
         if stop is None:
             raise ValueError("no stop_time given and the SSP has no DefaultExperiment stopTime")
-        with CoSimulation(sys_.fmus, step_size, connections=sys_.connections,
-                          auto_connect=False, parameters=sys_.parameters(parameter_set),
-                          method=method, record=record, start_time=sys_.start_time) as sim:
-            return sim.run(stop)
+        return simulate_system(sys_.fmus, stop, step_size, isolated=isolated,
+                               connections=sys_.connections, auto_connect=False,
+                               parameters=sys_.parameters(parameter_set), method=method,
+                               record=record, start_time=sys_.start_time)
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
