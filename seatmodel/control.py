@@ -116,8 +116,8 @@ def _starting_values(posture: str) -> PosturalControl:
         "lower_neck": JointControl(stiffness=15.0, damping=1.5, kp=40.0, ki=25.0, kd=3.0),
         "upper_neck": JointControl(stiffness=8.0, damping=0.8, kp=25.0, ki=15.0, kd=2.0),
         "shoulder": JointControl(stiffness=10.0, damping=1.0, kp=20.0, ki=10.0, kd=1.5),
-        "hip": JointControl(stiffness=60.0, damping=6.0, kp=150.0, ki=80.0, kd=10.0),
-        "knee": JointControl(stiffness=30.0, damping=3.0, kp=60.0, ki=30.0, kd=4.0),
+        "hip": JointControl(stiffness=60.0, damping=6.0, kp=150.0, ki=0.0, kd=10.0),
+        "knee": JointControl(stiffness=30.0, damping=3.0, kp=60.0, ki=0.0, kd=4.0),
     }
     if slouch:  # a slouched trunk hangs more on passive tissue, with less active control
         groups["lumbar"] = replace(groups["lumbar"], stiffness=250.0, kp=350.0)

@@ -112,7 +112,8 @@ class CushionPlate:
 
 def _cushion_plates(layout: OccupantLayout, config: ModelConfig, height: float,
                     r_pan: np.ndarray, r_back: np.ndarray, up_back: np.ndarray) -> list[CushionPlate]:
-    groups = [("pan_pelvis", "pan", ("buttock_l", "buttock_r"), 0.55, (0.10, 0.14, 0.01)),
+    groups = [("pan_buttock_l", "pan", ("buttock_l",), 0.275, (0.10, 0.07, 0.01)),
+              ("pan_buttock_r", "pan", ("buttock_r",), 0.275, (0.10, 0.07, 0.01)),
               ("pan_thigh_l", "pan", ("thigh_l",), 0.225, (0.16, 0.07, 0.01)),
               ("pan_thigh_r", "pan", ("thigh_r",), 0.225, (0.16, 0.07, 0.01)),
               ("back_lower", "backrest", ("sacrum", "lumbar_back"), 0.5, (0.12, 0.16, 0.01)),
@@ -164,6 +165,12 @@ def _fit_occupant(layout: OccupantLayout, support: str) -> None:
         tx, tz = np.linalg.solve(m, np.array([0.001 - g_pan, 0.001 - g_back]))
         shift = np.array([tx, 0.0, tz])
     layout.translate(shift)
+    # thighs rest on the pan too: their soft tissue reaches down to it
+    for c in layout.contacts:
+        if c.name.startswith("thigh_"):
+            gap = min(float(n_pan @ c.p0), float(n_pan @ c.p1)) - c.radius
+            c.p0 = c.p0 - n_pan * (gap - 0.001)
+            c.p1 = c.p1 - n_pan * (gap - 0.001)
 
 
 def build_scene(config: ModelConfig, control: PosturalControl | None = None) -> SceneInfo:

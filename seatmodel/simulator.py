@@ -84,73 +84,132 @@ class _SensorMap:
 
 
 class OutputMap:
-    """Turns sensor records into the contract outputs (vectorised over time).
+    """Turns sensor records into the contract outputs (vectorised over leading axes).
 
     ``posvel`` rows supply position/velocity outputs, ``acc`` rows acceleration/force ones;
-    see the module docstring for the timing.
+    see the module docstring for the timing. Everything is precomputed as index arrays and
+    small matrices, so one row costs a few tens of microseconds.
     """
 
     def __init__(self, model: mujoco.MjModel, scene: SceneInfo, sd0: np.ndarray) -> None:
-        self.s = _SensorMap.of(model)
-        self.scene = scene
-        self.quat0 = {seg: self.s(sd0, f"{seg}-quat").copy() for seg in SEGMENTS_ROT}
-        self.pos0 = {seg: self.s(sd0, f"{seg}-pos").copy() for seg in SEGMENTS_ALL}
-        self.gravity = np.array([0.0, 0.0, -G_STANDARD])
-        self.restraints = [(name, part, axis, pos0) for name, part, _, axis, pos0
-                           in scene.restraints]
-
-    def part_forces(self, acc: np.ndarray) -> dict[str, tuple[np.ndarray, np.ndarray]]:
-        """Force (N) and moment about the seat reference point (N.m) of the occupant on
-        each seat part, in seat axes."""
-        q_seat = self.s(acc, "seat-quat")
-        p_seat = self.s(acc, "seat-pos")
-        out = {}
-        for part in ("pan", "backrest", "floor"):
-            block = self.s(acc, f"{part}-contact")
-            f_w, t_w, p_w = block[..., 0:3], block[..., 3:6], block[..., 6:9]
-            f = _rotate_inv(q_seat, f_w)
-            m = _rotate_inv(q_seat, t_w + np.cross(p_w - p_seat, f_w))
-            out[part] = [f, m]
-        for name, part, axis, pos0 in self.restraints:
-            fr = self.s(acc, f"{name}-force")  # force on the body along the axis (seat frame)
-            f = -fr * axis  # on the seat
-            # the restraint acts at the body site; its lever arm is taken at t = 0 (the
-            # motion of the site is mm, the arm about 0.3 m: error < 1 %)
-            out[part][0] = out[part][0] + f
-            out[part][1] = out[part][1] + np.cross(pos0, f)
-        return {k: (v[0], v[1]) for k, v in out.items()}
+        s = _SensorMap.of(model)
+        out_index = {n: i for i, n in enumerate(OUTPUT_NAMES)}
+        self.n_out = len(OUTPUT_NAMES)
+        acc_src, acc_dst, acc_off, pv_src, pv_dst, pv_off = [], [], [], [], [], []
+        g = np.array([0.0, 0.0, -G_STANDARD])
+        for seg in SEGMENTS_ALL:
+            a = s.adr[f"{seg}-acc"]
+            p = s.adr[f"{seg}-pos"]
+            for k, ax in enumerate("xyz"):
+                acc_src.append(a.start + k); acc_dst.append(out_index[f"{seg}.a_{ax}"])
+                acc_off.append(g[k])
+                pv_src.append(p.start + k); pv_dst.append(out_index[f"{seg}.d_{ax}"])
+                pv_off.append(-sd0[p.start + k])
+        for seg in SEGMENTS_ROT:
+            w, al = s.adr[f"{seg}-angvel"], s.adr[f"{seg}-angacc"]
+            for k, ax in enumerate("xyz"):
+                pv_src.append(w.start + k); pv_dst.append(out_index[f"{seg}.omega_{ax}"])
+                pv_off.append(0.0)
+                acc_src.append(al.start + k); acc_dst.append(out_index[f"{seg}.alpha_{ax}"])
+                acc_off.append(0.0)
+        self.acc_src, self.acc_dst = np.array(acc_src), np.array(acc_dst)
+        self.acc_off = np.array(acc_off)
+        self.pv_src, self.pv_dst, self.pv_off = np.array(pv_src), np.array(pv_dst), np.array(pv_off)
+        # rotations: dq = q * conj(q0) for the three segments at once
+        self.quat_src = np.array([np.arange(s.adr[f"{seg}-quat"].start,
+                                            s.adr[f"{seg}-quat"].stop) for seg in SEGMENTS_ROT])
+        self.quat0_conj = _quat_conj(sd0[self.quat_src])
+        self.rot_dst = np.array([[out_index[f"{seg}.r_{ax}"] for ax in "xyz"]
+                                 for seg in SEGMENTS_ROT])
+        # forces: contact blocks (force, torque, position: world) of pan, backrest, floor
+        parts = scene.seat_parts
+        blocks = [s.adr[f"{p}-contact"].start for p in parts]
+        self.f_src = np.array([[b + k for k in range(3)] for b in blocks])
+        self.t_src = self.f_src + 3
+        self.p_src = self.f_src + 6
+        self.seat_quat = np.arange(s.adr["seat-quat"].start, s.adr["seat-quat"].stop)
+        self.seat_pos = np.arange(s.adr["seat-pos"].start, s.adr["seat-pos"].stop)
+        # restraints: force on the seat in seat axes = -f * axis; moment with the t = 0 arm
+        # (the site moves mm against a 0.3 m arm: error < 1 %)
+        r_src, fmat, mmat = [], np.zeros((len(parts), 3, len(scene.restraints))), None
+        mmat = np.zeros_like(fmat)
+        for j, (name, part, _site, axis, pos0) in enumerate(scene.restraints):
+            r_src.append(s.adr[f"{name}-force"].start)
+            i = parts.index(part)
+            fmat[i, :, j] = -axis
+            mmat[i, :, j] = np.cross(pos0, -axis)
+        self.r_src = np.array(r_src, dtype=int)
+        self.r_fmat, self.r_mmat = fmat, mmat
+        self.total_f = np.array([out_index[f"seat.F_{ax}"] for ax in "xyz"])
+        self.total_m = np.array([out_index[f"seat.M_{ax}"] for ax in "xyz"])
+        self.part_f = np.array([[out_index[f"contact.{p}.F_{ax}"] for ax in "xyz"] for p in parts])
 
     def outputs(self, posvel: np.ndarray, acc: np.ndarray) -> np.ndarray:
         """Contract outputs for sensor rows ``posvel`` and ``acc`` (same leading shape)."""
-        cols: dict[str, np.ndarray] = {}
-        for seg in SEGMENTS_ALL:
-            a = self.s(acc, f"{seg}-acc") + self.gravity
-            for k, ax in enumerate("xyz"):
-                cols[f"{seg}.a_{ax}"] = a[..., k]
-        for seg in SEGMENTS_ROT:
-            w = self.s(posvel, f"{seg}-angvel")
-            al = self.s(acc, f"{seg}-angacc")
-            dq = _quat_mul(self.s(posvel, f"{seg}-quat"), _quat_conj(self.quat0[seg]))
-            r = _quat_rotvec(dq)
-            for k, ax in enumerate("xyz"):
-                cols[f"{seg}.omega_{ax}"] = w[..., k]
-                cols[f"{seg}.alpha_{ax}"] = al[..., k]
-                cols[f"{seg}.r_{ax}"] = r[..., k]
-        for seg in SEGMENTS_ALL:
-            dpos = self.s(posvel, f"{seg}-pos") - self.pos0[seg]
-            for k, ax in enumerate("xyz"):
-                cols[f"{seg}.d_{ax}"] = dpos[..., k]
-        parts = self.part_forces(acc)
-        f_tot = sum(v[0] for v in parts.values())
-        m_tot = sum(v[1] for v in parts.values())
-        for k, ax in enumerate("xyz"):
-            cols[f"seat.F_{ax}"] = f_tot[..., k]
-        for k, ax in enumerate("xyz"):
-            cols[f"seat.M_{ax}"] = m_tot[..., k]
-        for part, (f, _) in parts.items():
-            for k, ax in enumerate("xyz"):
-                cols[f"contact.{part}.F_{ax}"] = f[..., k]
-        return np.stack([cols[n] for n in OUTPUT_NAMES], axis=-1)
+        lead = posvel.shape[:-1]
+        out = np.empty(lead + (self.n_out,))
+        out[..., self.acc_dst] = acc[..., self.acc_src] + self.acc_off
+        out[..., self.pv_dst] = posvel[..., self.pv_src] + self.pv_off
+        dq = _quat_mul(posvel[..., self.quat_src], self.quat0_conj)
+        out[..., self.rot_dst] = _quat_rotvec(dq)
+        # seat orientation: world -> seat axes, R^T v
+        rt = _quat_to_rt(acc[..., self.seat_quat])
+        f_w = acc[..., self.f_src]                      # (..., 3 parts, 3)
+        arm = acc[..., self.p_src] - acc[..., None, self.seat_pos]
+        m_w = acc[..., self.t_src] + np.cross(arm, f_w)
+        f_s = np.einsum("...ij,...pj->...pi", rt, f_w)
+        m_s = np.einsum("...ij,...pj->...pi", rt, m_w)
+        if self.r_src.size:
+            fr = acc[..., self.r_src]
+            f_s = f_s + np.einsum("pij,...j->...pi", self.r_fmat, fr)
+            m_s = m_s + np.einsum("pij,...j->...pi", self.r_mmat, fr)
+        out[..., self.part_f] = f_s
+        out[..., self.total_f] = f_s.sum(axis=-2)
+        out[..., self.total_m] = m_s.sum(axis=-2)
+        return out
+
+
+    def outputs_row(self, posvel: np.ndarray, acc: np.ndarray) -> np.ndarray:
+        """:meth:`outputs` for one row (1-D sensor vectors), with MuJoCo's small-vector
+        routines: the FMU path, about 10 times faster than the vectorised one."""
+        out = np.empty(self.n_out)
+        out[self.acc_dst] = acc[self.acc_src] + self.acc_off
+        out[self.pv_dst] = posvel[self.pv_src] + self.pv_off
+        dq, rv = np.empty(4), np.empty(3)
+        for k in range(len(self.quat_src)):
+            mujoco.mju_mulQuat(dq, posvel[self.quat_src[k]], self.quat0_conj[k])
+            if dq[0] < 0:
+                dq *= -1.0
+            mujoco.mju_quat2Vel(rv, dq, 1.0)
+            out[self.rot_dst[k]] = rv
+        r = np.empty(9)
+        mujoco.mju_quat2Mat(r, acc[self.seat_quat])
+        r = r.reshape(3, 3)
+        f_w = acc[self.f_src]
+        arm = acc[self.p_src] - acc[self.seat_pos]
+        m_w = acc[self.t_src] + np.array([arm[:, 1] * f_w[:, 2] - arm[:, 2] * f_w[:, 1],
+                                          arm[:, 2] * f_w[:, 0] - arm[:, 0] * f_w[:, 2],
+                                          arm[:, 0] * f_w[:, 1] - arm[:, 1] * f_w[:, 0]]).T
+        f_s = f_w @ r
+        m_s = m_w @ r
+        if self.r_src.size:
+            fr = acc[self.r_src]
+            f_s = f_s + self.r_fmat @ fr
+            m_s = m_s + self.r_mmat @ fr
+        out[self.part_f] = f_s
+        out[self.total_f] = f_s.sum(axis=0)
+        out[self.total_m] = m_s.sum(axis=0)
+        return out
+
+
+def _quat_to_rt(q: np.ndarray) -> np.ndarray:
+    """Transposed rotation matrices (world -> body) of unit quaternions (..., 4)."""
+    w, x, y, z = np.moveaxis(q, -1, 0)
+    r = np.stack([
+        1 - 2 * (y * y + z * z), 2 * (x * y + w * z), 2 * (x * z - w * y),
+        2 * (x * y - w * z), 1 - 2 * (x * x + z * z), 2 * (y * z + w * x),
+        2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y)], axis=-1)
+    return r.reshape(q.shape[:-1] + (3, 3))
 
 
 class Simulator:
@@ -301,13 +360,15 @@ class Simulator:
         d.ctrl[self._drive] = u + self._bias
         h = m.opt.timestep
         target = d.time + dt_s
-        n_full = int(math.floor(dt_s / h * (1.0 + 1e-12)))
+        n_full = int(round(dt_s / h))
+        if abs(dt_s - n_full * h) > 1e-9 * h:  # not a whole number of physics steps
+            n_full = int(math.floor(dt_s / h))
         for _ in range(n_full):
             mujoco.mj_step2(m, d)
             self._acc_rows[:] = d.sensordata
             mujoco.mj_step1(m, d)
         rest = target - d.time
-        if rest > 1e-9 * h:
+        if rest > 1e-6 * h:
             m.opt.timestep = rest
             try:
                 mujoco.mj_step2(m, d)
@@ -327,7 +388,7 @@ class Simulator:
 
     def outputs(self) -> np.ndarray:
         """Current contract outputs, in :data:`OUTPUT_NAMES` order."""
-        return self.outmap.outputs(self.data.sensordata, self._acc_rows)
+        return self.outmap.outputs_row(self.data.sensordata, self._acc_rows)
 
 
 def make_model(parameters: Mapping[str, object], resources_dir: str | None = None) -> Simulator:
