@@ -58,7 +58,7 @@ WEAK_SPRING_N_PER_M, WEAK_SPRING_N_S_PER_M = 300.0, 30.0
 CUSHION = {"pan": (45e3, 1100.0), "backrest": (24e3, 500.0)}
 PLATE_MASS_KG = 0.25
 CONTACT_SOLREF = "0.004 1"
-FRICTION_SOLREF = "0.002 1"
+FRICTION_SOLREF = "0.005 1"
 CONTACT_SOLIMP = "0.95 0.99 0.001 0.5 2"
 #: Test-only rigid limit: impedance near 1 enforces the contact at acceleration level.
 RIGID_SOLREF, RIGID_SOLIMP = "0.002 1", "0.99999 0.99999 0.001 0.5 2"
@@ -188,10 +188,18 @@ def build_scene(config: ModelConfig, control: PosturalControl | None = None) -> 
 
     root = ET.Element("mujoco", model=f"seatmodel_{cm}_{config.posture}_{config.backrest_support}")
     ET.SubElement(root, "compiler", angle="radian", autolimits="true")
+    # Friction without creep. With many sticking contacts (MB_friction) the friction forces
+    # are statically indeterminate and MuJoCo's noslip pass alternates between solutions
+    # (250 Hz chatter); there, elliptic cones with a high impratio (stiff friction) and two
+    # noslip iterations do it (measured: creep < 0.4 mm and chatter < 0.006 m/s2 in 20 s).
+    # Elsewhere only the feet (and the foam) carry friction and noslip removes the creep.
+    if cm == "MB_friction":
+        friction_opts = dict(cone="elliptic", impratio="60", noslip_iterations="2")
+    else:
+        friction_opts = dict(cone="pyramidal", noslip_iterations="4")
     opt = ET.SubElement(root, "option", timestep=f"{config.timestep_s:.9g}",
-                        gravity=f"0 0 {-G_STANDARD}", integrator="Euler",
-                        cone="pyramidal", jacobian="dense", tolerance="1e-10", iterations="50", noslip_iterations="4",
-                        ls_iterations="20")
+                        gravity=f"0 0 {-G_STANDARD}", integrator="Euler", jacobian="dense",
+                        tolerance="1e-10", iterations="50", ls_iterations="20", **friction_opts)
     ET.SubElement(opt, "flag", warmstart="enable")
     ET.SubElement(root, "size", memory="20M")
     visual = ET.SubElement(root, "visual")
@@ -237,7 +245,7 @@ def build_scene(config: ModelConfig, control: PosturalControl | None = None) -> 
         frame = ET.SubElement(backrest, "body", name="foam_frame",
                               pos=_fmt(up_back * (height / 2) - back_normal * foam.thickness_m),
                               quat=_fmt(_quat(r_back)))
-        add_foam_backrest(frame, foam, contype=2, conaffinity=2)
+        add_foam_backrest(frame, foam, contype=2, conaffinity=2, solref=(0.005, 1.0))
     floor = ET.SubElement(seat, "body", name="floor", pos="0 0 0")
     floor_z = lowest_along(layout.contacts, np.array([0, 0, 1.0]), "floor") - 0.001
     ET.SubElement(floor, "geom", name="floor", type="box", size="0.35 0.35 0.02",
