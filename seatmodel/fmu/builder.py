@@ -7,9 +7,13 @@ out or gets wrong for native hosts:
   it by name, so two builds loaded in one process would otherwise share one module);
 - ``modelDescription.xml`` is replaced by :func:`~seatmodel.fmu.model_description.
   write_model_description` output (units, enumerations, InitialUnknowns, capabilities);
-- ``binaries/linux64/<id>.so`` is the native loader (``fmu_src/native/fmu_loader.c``,
-  compiled here with gcc), pythonfmu's library becomes ``<id>_pythonfmu.so`` (pythonfmu's
-  Windows binary is dropped: only linux64 is built and tested);
+- ``binaries/linux64/<id>.so`` is the FMU's only binary: our FMI 2.0 co-simulation
+  bridge (``fmu_src/native/fmu_loader.c`` + ``fmu_bridge.c``, compiled here with gcc),
+  which finds or starts CPython and calls the slave object through the CPython C API.
+  pythonfmu's C++ library is not shipped (its 0.7.0 release corrupts the Python heap
+  when several instances share a process); pythonfmu's Python package stays the slave's
+  base class and is embedded in ``resources/pythonfmu/`` by its ``FmuBuilder``. Only
+  linux64 is built and tested;
 - ``resources/requirements.txt`` lists the host Python's packages (versions of the
   build environment);
 - ``resources/python_interpreter.txt`` names the Python interpreter the loader starts in
@@ -39,7 +43,7 @@ from seatmodel.fmu.model_description import write_model_description
 from seatmodel.interface import Variable
 
 __all__ = ["build_fmu", "compile_loader", "ENV_PYTHON", "INTERPRETER_FILE",
-           "DEFAULT_REQUIREMENTS"]
+           "DEFAULT_REQUIREMENTS", "NATIVE_SOURCES"]
 
 ENV_PYTHON = "SEATMODEL_FMU_PYTHON"
 """Environment variable naming the Python executable the FMU's loader starts."""
@@ -78,16 +82,22 @@ def _python_build_info() -> tuple[str, Path]:
     return include, lib
 
 
-def compile_loader(out_file: Path, *, cc: str = "gcc") -> Path:
-    """Compile ``fmu_src/native/fmu_loader.c`` into the shared library ``out_file``.
+NATIVE_SOURCES: tuple[str, ...] = ("fmu_loader.c", "fmu_bridge.c")
+"""C files of the FMU binary (in ``fmu_src/native``; headers ``fmu_loader.h``, ``pyapi.h``,
+``fmi2_abi.h``)."""
 
-    Uses the running interpreter's ``Python.h`` (types only, nothing is linked from
-    libpython). Raises :class:`~seatmodel.errors.FmuError` with the compiler output.
+
+def compile_loader(out_file: Path, *, cc: str = "gcc") -> Path:
+    """Compile the FMU binary (:data:`NATIVE_SOURCES`) into the shared library ``out_file``.
+
+    Uses the running interpreter's ``Python.h`` (types and symbol-free macros only: the
+    CPython API is looked up at run time, nothing is linked from libpython). Raises
+    :class:`~seatmodel.errors.FmuError` with the compiler output.
     """
     include, _ = _python_build_info()
-    src = NATIVE_DIR / "fmu_loader.c"
+    srcs = [str(NATIVE_DIR / name) for name in NATIVE_SOURCES]
     cmd = [cc, "-O2", "-Wall", "-fPIC", "-shared", "-fvisibility=hidden", f"-I{include}",
-           f"-I{NATIVE_DIR}", "-o", str(out_file), str(src), "-ldl", "-lpthread"]
+           f"-I{NATIVE_DIR}", "-o", str(out_file), *srcs, "-ldl", "-lpthread"]
     res = subprocess.run(cmd, capture_output=True, text=True)
     if res.returncode != 0:
         raise FmuError(f"compiling the FMU loader failed ({' '.join(cmd)}):\n{res.stderr}")
@@ -144,7 +154,7 @@ def build_fmu(
         whose ``variables`` equal ``variables``.
     project_files
         Files or directories copied into ``resources/`` (a directory keeps its name, so
-        the package ``seatmodel/`` becomes importable inside the FMU; pythonfmu puts
+        the package ``seatmodel/`` becomes importable inside the FMU; the FMU binary puts
         ``resources/`` first on ``sys.path``).
     resources
         Further files or directories copied into ``resources/`` (data, meshes ...).
@@ -181,7 +191,9 @@ def build_fmu(
                    version=version, author=author, license=license)
     # content hash: module suffix + GUID (same sources and table -> same GUID)
     h = hashlib.sha256()
-    _hash_paths(h, [slave_script, *project_files, *resources, NATIVE_DIR / "fmu_loader.c"])
+    native = sorted(p for p in NATIVE_DIR.iterdir() if p.suffix in (".c", ".h")
+                    and p.name != "test_host.c")
+    _hash_paths(h, [slave_script, *project_files, *resources, *native])
     probe = write_model_description(variables, enumerations, units, guid="{}",
                                     generation_date=_EPOCH, **md_args)
     h.update(probe.encode())
@@ -226,7 +238,7 @@ def _generation_tool() -> str:
         pv = importlib.metadata.version("pythonfmu")
     except importlib.metadata.PackageNotFoundError:  # pragma: no cover
         pv = "?"
-    return f"seatmodel.fmu.builder (pythonfmu {pv} + native loader)"
+    return f"seatmodel.fmu.builder (pythonfmu {pv} slave API + seatmodel native bridge)"
 
 
 def _rewrite(raw: Path, final: Path, *, model_identifier: str, xml: str, loader: Path,
@@ -235,25 +247,18 @@ def _rewrite(raw: Path, final: Path, *, model_identifier: str, xml: str, loader:
     tmp_final = final.with_suffix(".fmu.part")
     with zipfile.ZipFile(raw) as zin, zipfile.ZipFile(tmp_final, "w",
                                                       zipfile.ZIP_DEFLATED) as zout:
-        inner_so = None
         for info in zin.infolist():
             name = info.filename
-            if name == "modelDescription.xml" or name.startswith("binaries/win"):
-                continue
-            if name.startswith("binaries/linux64/"):
-                inner_so = zin.read(name)
+            # pythonfmu's C++ binaries (all platforms) are replaced by our bridge
+            if name == "modelDescription.xml" or name.startswith("binaries/"):
                 continue
             zout.writestr(name, zin.read(name))
-        if inner_so is None:
-            raise FmuError("pythonfmu produced no linux64 binary")
         zout.writestr("modelDescription.xml", xml)
-        so_mode = 0o100755 << 16
-        for arc, data in ((f"binaries/linux64/{model_identifier}.so", loader.read_bytes()),
-                          (f"binaries/linux64/{model_identifier}_pythonfmu.so", inner_so)):
-            zi = zipfile.ZipInfo(arc, date_time=(2020, 1, 1, 0, 0, 0))
-            zi.external_attr = so_mode
-            zi.compress_type = zipfile.ZIP_DEFLATED
-            zout.writestr(zi, data)
+        zi = zipfile.ZipInfo(f"binaries/linux64/{model_identifier}.so",
+                             date_time=(2020, 1, 1, 0, 0, 0))
+        zi.external_attr = 0o100755 << 16
+        zi.compress_type = zipfile.ZIP_DEFLATED
+        zout.writestr(zi, loader.read_bytes())
         zout.writestr("resources/requirements.txt", requirements)
         zout.writestr(f"resources/{INTERPRETER_FILE}", interpreter)
         for p in resources:

@@ -1,4 +1,4 @@
-"""build_fmu: validation, zip layout, value references, loader binary."""
+"""build_fmu: validation, zip layout, value references, the FMU binary (native bridge)."""
 
 from __future__ import annotations
 
@@ -39,9 +39,10 @@ def test_zip_layout_loader_and_resources(toy_fmu):
         module = z.read("resources/slavemodule.txt").decode().strip()
         req = z.read("resources/requirements.txt").decode()
         interp = z.read(f"resources/{INTERPRETER_FILE}").decode()
-    assert {"binaries/linux64/ToyOscillator.so",
-            "binaries/linux64/ToyOscillator_pythonfmu.so"} <= names
-    assert not any(n.startswith("binaries/win") for n in names)
+    # our bridge is the only binary: no pythonfmu C++ library, no other platform
+    assert sorted(n for n in names if n.startswith("binaries/")) == \
+        ["binaries/linux64/ToyOscillator.so"]
+    assert "resources/pythonfmu/fmi2slave.py" in names  # the slave's base class travels
     # unique module name: stem + 12 hex digits of the build hash
     assert module.startswith("ToyOscillator_") and len(module) == len("ToyOscillator_") + 12
     assert f"resources/{module}.py" in names
@@ -67,10 +68,9 @@ def test_loader_links_no_python_symbols(toy_dir):
     for fn in ("fmi2Instantiate", "fmi2DoStep", "fmi2GetFMUstate", "fmi2SerializeFMUstate",
                "fmi2Reset", "fmi2GetRealStatus", "fmi2SetDebugLogging"):
         assert fn in exported
-    # pythonfmu's own library is the one that needs Python
-    inner = toy_dir / "binaries" / "linux64" / "ToyOscillator_pythonfmu.so"
-    assert "PyGILState_Ensure" in subprocess.run(
-        ["nm", "-D", "--undefined-only", str(inner)], capture_output=True, text=True).stdout
+    # the CPython API is looked up at run time: its names are strings in the binary
+    assert b"PyGILState_Ensure" in loader.read_bytes()
+    assert not (toy_dir / "binaries" / "linux64" / "ToyOscillator_pythonfmu.so").exists()
 
 
 def test_same_sources_give_same_guid_and_module(toy_fmu, tmp_path):
