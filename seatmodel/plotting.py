@@ -12,7 +12,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["plot_transmissibility", "plot_comfort_bars"]
+__all__ = ["plot_transmissibility", "plot_transmissibility_grid", "plot_comfort_bars"]
 
 
 def _new_figure(figsize: tuple[float, float]) -> Any:
@@ -151,5 +151,73 @@ def plot_comfort_bars(table: Any, *, title: str | None = None, path: Any = None)
     ax.grid(True, axis="y", alpha=0.3)
     if title:
         ax.set_title(title)
+    _save(fig, path)
+    return fig
+
+
+#: Rows and columns of :func:`plot_transmissibility_grid`.
+GRID_ROWS = ("pelvis", "trunk", "head", "knee_l")
+GRID_COLUMNS = (("a_x", "x"), ("a_y", "y"), ("a_z", "z"),
+                ("alpha_x", "roll"), ("alpha_y", "pitch"), ("alpha_z", "yaw"))
+
+
+def plot_transmissibility_grid(curves: Mapping[str, Mapping[str, tuple[Any, Any, Any]]], *,
+                               reference: Mapping[str, tuple[Any, Any, Any]] | None = None,
+                               f_range: tuple[float, float] = (0.1, 12.0),
+                               title: str | None = None, path: Any = None) -> Any:
+    """Transmissibility magnitudes of several models, one panel per body point and axis.
+
+    Rows: pelvis, trunk, head, knee; columns: translations x, y, z in (m/s2)/(m/s2) and
+    rotations (angular acceleration) roll, pitch, yaw in (rad/s2)/(m/s2): the layout of the
+    seed paper's Figs 2-4 for one excitation axis.
+
+    Parameters
+    ----------
+    curves : mapping model label -> mapping output name -> (f, H, coherence)
+        Output names as in the contract (``"head.a_x"``, ``"trunk.alpha_y"``); missing
+        entries leave a panel empty.
+    reference : mapping output name -> (f, lower, upper), optional
+        Corridors shaded in the matching panels.
+    """
+    if not curves:
+        raise ValueError("curves must contain at least one model")
+    fig = _new_figure((15.0, 9.5))
+    axes = fig.subplots(len(GRID_ROWS), len(GRID_COLUMNS), sharex=True)
+    colours = ["tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple"]
+    for i, seg in enumerate(GRID_ROWS):
+        for j, (quantity, label) in enumerate(GRID_COLUMNS):
+            ax = axes[i][j]
+            name = f"{seg}.{quantity}"
+            drawn = False
+            if reference and name in reference:
+                f, lo, hi = (np.asarray(v) for v in reference[name])
+                ax.fill_between(f, lo, hi, color="0.85", label="reference")
+            for k, (model, outs) in enumerate(curves.items()):
+                if name not in outs:
+                    continue
+                f, h, _ = outs[name]
+                f = np.asarray(f)
+                band = (f >= f_range[0]) & (f <= f_range[1])
+                ax.plot(f[band], np.abs(np.asarray(h)[band]), color=colours[k % len(colours)],
+                        label=model, lw=1.2)
+                drawn = True
+            if not drawn:
+                ax.set_axis_off()
+                continue
+            ax.set_xlim(*f_range)
+            ax.grid(True, alpha=0.3)
+            if i == 0 or (seg == "knee_l" and j < 3):
+                ax.set_title(label)
+            if j == 0:
+                ax.set_ylabel(f"{seg}\n|H| (-)")
+            elif j == 3:
+                ax.set_ylabel("|H| (rad/m)")
+            if i == len(GRID_ROWS) - 1 or (j >= 3 and seg == "head"):
+                ax.set_xlabel("frequency (Hz)")
+    handles, labels = axes[0][0].get_legend_handles_labels()
+    if handles:
+        fig.legend(handles, labels, loc="outside upper right", ncols=len(labels))
+    if title:
+        fig.suptitle(title)
     _save(fig, path)
     return fig

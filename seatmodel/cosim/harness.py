@@ -41,6 +41,7 @@ from __future__ import annotations
 import os
 import shutil
 import tempfile
+import time
 from ctypes import byref
 from dataclasses import dataclass, field
 from typing import Mapping, Sequence
@@ -204,6 +205,8 @@ class CoSimulation:
         self.logging_on = bool(logging_on)
         self._closed = False
         self._ran = False
+        self.timing: dict[str, float] = {}
+        """Wall times of the last run (s): ``initialization_s``, ``stepping_s``; ``steps``."""
         self._instances: dict[str, _Instance] = {}
         for name, path in fmus.items():
             if not name or "." in name or not name.replace("_", "a").isalnum():
@@ -552,6 +555,7 @@ class CoSimulation:
             raise ValueError(f"stop_time - start_time = {stop_time - self.start_time!r} s is not "
                              f"a positive whole number of steps of {self.step_size!r} s")
         self._ran = True
+        clock = time.perf_counter()
         self._instantiate(float(stop_time))
         self._build_arrays()
         insts = [self._instances[n] for n in self.order]
@@ -572,6 +576,8 @@ class CoSimulation:
                 rec[row, j] = view[k]
 
         store(0, t0)
+        self.timing = {"initialization_s": time.perf_counter() - clock}
+        clock = time.perf_counter()
         jacobi = self.method == "jacobi"
         for k in range(n_steps):
             t = t0 + k * h
@@ -588,6 +594,8 @@ class CoSimulation:
                     self._step(inst, t)
                     self._get(inst)
             store(k + 1, t0 + (k + 1) * h)
+        self.timing["stepping_s"] = time.perf_counter() - clock
+        self.timing["steps"] = n_steps
         names = ["time"] + [f"{i}.{v}" for i, v in self.record]
         out = np.empty(n_steps + 1, dtype=[(n, "f8") for n in names])
         for j, n in enumerate(names):

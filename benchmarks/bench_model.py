@@ -1,0 +1,75 @@
+"""Cost of the occupant model per 1 ms step: seatmodel.simulate vs a bare mj_step loop.
+
+    python benchmarks/bench_model.py [--seconds 35] [--repeat 3]
+
+For each contact model, the same generated MJCF from the same settled state is run
+(a) through ``seatmodel.simulate`` (one ``mujoco.rollout`` call plus vectorised output
+evaluation) and (b) through a bare Python loop of ``mujoco.mj_step`` with the same controls.
+Printed: microseconds per step of each, their ratio, and real-time factors for a run of
+``--seconds`` (35 s: the seed paper's case). The minimum over ``--repeat`` runs is reported
+(the machine may be shared). Not a test: no bound is asserted.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import mujoco
+import numpy as np
+
+from seatmodel.config import CONTACT_MODELS
+from seatmodel.excitation import lab_input, random_noise
+from seatmodel.simulator import Simulator, simulate
+
+
+def bare_loop_us(sim: Simulator, controls: np.ndarray) -> float:
+    m, d = sim.model, sim.data
+    sim.reset()
+    t0 = time.perf_counter()
+    for row in controls:
+        d.ctrl[:] = row
+        mujoco.mj_step(m, d)
+    return (time.perf_counter() - t0) / len(controls) * 1e6
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--seconds", type=float, default=35.0, help="simulated time (s)")
+    parser.add_argument("--repeat", type=int, default=3, help="runs per figure (minimum kept)")
+    parser.add_argument("--models", nargs="*", default=list(CONTACT_MODELS))
+    args = parser.parse_args(argv)
+    fs = 1000.0
+    n = int(round(args.seconds * fs)) + 1
+    t = np.arange(n) / fs
+    acc = lab_input(random_noise(args.seconds + 1 / fs, fs, rms=0.3, seed=0)[:n], "z")
+    print(f"{args.seconds:g} s of vertical random input at 1 ms; minimum of {args.repeat} runs")
+    print(f"{'model':12s} {'simulate us/step':>17s} {'bare mj_step us/step':>21s} "
+          f"{'ratio':>6s} {'RT factor simulate':>19s} {'RT factor bare':>15s}")
+    results = {}
+    for cm in args.models:
+        sim = Simulator({"contact_model": cm})
+        controls = np.tile(sim._ctrl0, (n - 1, 1))
+        controls[:, sim._drive] = acc[:-1] + sim._bias
+        bare = min(bare_loop_us(sim, controls) for _ in range(args.repeat))
+        # per step = (long run - short run) / (extra steps): model build and settling cancel
+        n_short = 2001
+        best = np.inf
+        for _ in range(args.repeat):
+            t0 = time.perf_counter()
+            simulate(t, acc, cm)
+            t1 = time.perf_counter()
+            simulate(t[:n_short], acc[:n_short], cm)
+            t2 = time.perf_counter()
+            best = min(best, ((t1 - t0) - (t2 - t1)) / (n - n_short) * 1e6)
+        results[cm] = (best, bare)
+        print(f"{cm:12s} {best:17.1f} {bare:21.1f} {best / bare:6.2f} "
+              f"{1e3 / best:19.1f} {1e3 / bare:15.1f}")
+    if "FE" in results and "MB_shear" in results:
+        print(f"FE / MB_shear cost (simulate): {results['FE'][0] / results['MB_shear'][0]:.2f}; "
+              f"(bare loop): {results['FE'][1] / results['MB_shear'][1]:.2f}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,3 @@
+from seatmodel.cli import main
+
+raise SystemExit(main())

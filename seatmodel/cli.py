@@ -1,0 +1,189 @@
+"""The ``seatmodel`` command: simulate, transmissibility, compare-contacts, ride, validate,
+calibrate. Each subcommand writes CSV, PNG plots and a ``summary.md`` into ``--out DIR``.
+
+Imports are lazy, so ``seatmodel --help`` starts fast.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+def _common(p: argparse.ArgumentParser, duration: bool = True) -> None:
+    p.add_argument("--out", type=Path, required=True, help="output folder (created)")
+    if duration:
+        p.add_argument("--duration", type=float, default=60.0,
+                       help="simulated seconds per run (default: the reference experiments' 60 s)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bars")
+
+
+def _fmu(path: Path | None, name: str) -> Path:
+    """The FMU to use: the given path, or the checkout's ``build/fmu/<name>.fmu`` (built
+    when missing)."""
+    from seatmodel.fmu.project import build_project_fmus, default_fmu_dir
+
+    if path is not None:
+        if not path.is_file():
+            raise SystemExit(f"error: no FMU at {path}")
+        return path
+    default = default_fmu_dir() / f"{name}.fmu"
+    if not default.is_file():
+        print(f"{default} not found: building the FMUs (build_fmu.py)", file=sys.stderr)
+        build_project_fmus(default.parent)
+    return default
+
+
+def cmd_simulate(args) -> int:
+    import numpy as np
+
+    from seatmodel.excitation import lab_input, random_noise
+    from seatmodel.plotting import _new_figure, _save
+    from seatmodel.simulator import simulate
+
+    fs = 1000.0
+    n = int(round(args.duration * fs)) + 1
+    t = np.arange(n) / fs
+    acc = lab_input(random_noise(args.duration + 1 / fs, fs, rms=args.rms, seed=args.seed)[:n],
+                    args.axis)
+    params = {"posture": args.posture, "backrest_support": args.backrest_support}
+    r = simulate(t, acc, args.contact_model, params)
+    out = args.out
+    out.mkdir(parents=True, exist_ok=True)
+    arr = r.to_structured()
+    np.savetxt(out / "result.csv", np.column_stack([arr[nm] for nm in arr.dtype.names]),
+               delimiter=",", header=",".join(arr.dtype.names), comments="", fmt="%.9g")
+    fig = _new_figure((9, 5))
+    axes = fig.subplots(2, 1, sharex=True)
+    for seg in ("seat", "trunk", "head"):
+        name = f"{seg}.a_{args.axis}"
+        axes[0].plot(t, r[name], lw=0.6, label=name)
+    axes[0].set_ylabel("m/s2")
+    axes[0].legend(loc="upper right")
+    axes[1].plot(t, r["seat.F_z"], lw=0.6, color="k")
+    axes[1].set_ylabel("seat.F_z (N)")
+    axes[1].set_xlabel("time (s)")
+    _save(fig, out / "simulate.png")
+    rms = {n: float(np.std(r[n])) for n in (f"pelvis.a_{args.axis}", f"trunk.a_{args.axis}",
+                                             f"head.a_{args.axis}")}
+    lines = [f"# simulate: {args.contact_model}, {args.axis} excitation, {args.duration:g} s, "
+             f"{args.rms:g} m/s2 rms", "", "| output | rms (m/s2) |", "|---|---|"]
+    lines += [f"| {k} | {v:.4f} |" for k, v in rms.items()]
+    lines += ["", "`result.csv`: every contract output at 1 kHz; `simulate.png`."]
+    (out / "summary.md").write_text("\n".join(lines) + "\n")
+    print(f"wrote {out}/result.csv, simulate.png, summary.md")
+    return 0
+
+
+def cmd_transmissibility(args) -> int:
+    from seatmodel.plotting import plot_transmissibility_grid
+    from seatmodel.simulator import simulate
+    from seatmodel.studies import AXES, LAB_FS_HZ, transmissibility_set
+    import numpy as np
+    from seatmodel.excitation import lab_input, random_noise
+
+    out = args.out
+    out.mkdir(parents=True, exist_ok=True)
+    lines = [f"# Transmissibility of {args.contact_model} ({args.duration:g} s per axis)", ""]
+    for ax in (AXES if args.axis == "all" else (args.axis,)):
+        n = int(round(args.duration * LAB_FS_HZ)) + 1
+        t = np.arange(n) / LAB_FS_HZ
+        acc = lab_input(random_noise(args.duration + 1 / LAB_FS_HZ, LAB_FS_HZ, rms=args.rms,
+                                     seed=args.seed)[:n], ax)
+        r = simulate(t, acc, args.contact_model, {"posture": args.posture,
+                                                    "backrest_support": args.backrest_support})
+        curves = transmissibility_set(r, ax)
+        plot_transmissibility_grid({args.contact_model: curves},
+                                   title=f"{args.contact_model}: {ax} excitation",
+                                   path=out / f"transmissibility_{ax}.png")
+        with open(out / f"transmissibility_{ax}.csv", "w") as fh:
+            names = list(curves)
+            f = curves[names[0]][0]
+            band = (f >= 0.1) & (f <= 12.0)
+            fh.write("frequency_hz," + ",".join(f"|{n}|" for n in names) + "\n")
+            for i in np.flatnonzero(band):
+                fh.write(f"{f[i]:.4f}," + ",".join(f"{abs(curves[n][1][i]):.6g}" for n in names)
+                         + "\n")
+        from seatmodel.analysis import peak
+        fp, gp = peak(*curves[f"head.a_{ax}"][:2], (0.5, 12.0))
+        lines.append(f"- {ax}: seat-to-head peak {gp:.2f} at {fp:.2f} Hz")
+    (out / "summary.md").write_text("\n".join(lines) + "\n")
+    print(f"wrote {out}")
+    return 0
+
+
+def cmd_compare_contacts(args) -> int:
+    from seatmodel.studies import compare_contacts
+
+    fmu = _fmu(args.fmu, "SeatedHuman")
+    summary = compare_contacts(fmu, args.out, duration_s=args.duration,
+                               workers=args.workers, progress=not args.no_progress)
+    print((args.out / "summary.md").read_text())
+    return 0 if summary else 1
+
+
+def cmd_ride(args) -> int:
+    from seatmodel.studies import RideCase, ride_study
+
+    vehicle = _fmu(args.vehicle_fmu, "VehicleRide")
+    occupant = _fmu(args.fmu, "SeatedHuman")
+    case = RideCase(road_class=args.road_class, speed_m_s=args.speed, duration_s=args.duration,
+                    seed=args.seed, contact_model=args.contact_model)
+    ride_study(vehicle, occupant, args.out, case, workers=args.workers,
+               progress=not args.no_progress)
+    print((args.out / "summary.md").read_text())
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="seatmodel", description="Seated-human vibration model: lab tests, contact-model "
+        "comparison and rides through the FMUs; results (CSV, PNG, summary.md) go to --out.")
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    def lab_options(p):
+        p.add_argument("--contact-model", default="MB_shear",
+                       choices=["MB_friction", "MB_shear", "FE"])
+        p.add_argument("--posture", default="erect", choices=["erect", "slouched"])
+        p.add_argument("--backrest-support", default="high", choices=["low", "middle", "high"])
+        p.add_argument("--rms", type=float, default=0.3, help="input rms (m/s2), default 0.3")
+        p.add_argument("--seed", type=int, default=0, help="random signal seed")
+
+    p = sub.add_parser("simulate", help="run the model on the lab signal (Python API)")
+    lab_options(p)
+    p.add_argument("--axis", default="z", choices=["x", "y", "z"])
+    _common(p)
+    p.set_defaults(func=cmd_simulate)
+
+    p = sub.add_parser("transmissibility",
+                       help="transmissibility of one contact model (Python API)")
+    lab_options(p)
+    p.add_argument("--axis", default="all", choices=["x", "y", "z", "all"])
+    _common(p)
+    p.set_defaults(func=cmd_transmissibility)
+
+    p = sub.add_parser("compare-contacts",
+                       help="the seed paper's study: 3 contact models x 3 axes through the FMU")
+    p.add_argument("--fmu", type=Path, default=None, help="SeatedHuman.fmu (default build/fmu)")
+    p.add_argument("--workers", type=int, default=None, help="parallel runs (default: cores)")
+    _common(p)
+    p.set_defaults(func=cmd_compare_contacts)
+
+    p = sub.add_parser("ride", help="vehicle + occupant on an ISO 8608 road: ISO 2631-1 comfort")
+    p.add_argument("--fmu", type=Path, default=None, help="SeatedHuman.fmu (default build/fmu)")
+    p.add_argument("--vehicle-fmu", type=Path, default=None,
+                   help="VehicleRide.fmu (default build/fmu)")
+    p.add_argument("--road-class", default="C", choices=list("ABCDEFGH"))
+    p.add_argument("--speed", type=float, default=20.0, help="vehicle speed (m/s)")
+    p.add_argument("--seed", type=int, default=0, help="road seed")
+    p.add_argument("--contact-model", default="MB_shear",
+                   choices=["MB_friction", "MB_shear", "FE"])
+    p.add_argument("--workers", type=int, default=None)
+    _common(p)
+    p.set_defaults(func=cmd_ride)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    return int(args.func(args) or 0)
