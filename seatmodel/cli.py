@@ -135,6 +135,24 @@ def cmd_ride(args) -> int:
     return 0
 
 
+def cmd_render(args) -> int:
+    from seatmodel.render import export_mjcf, render_occupant
+
+    out = args.out
+    out.mkdir(parents=True, exist_ok=True)
+    lines = ["# The occupant on the seat", ""]
+    for cm in args.contact_models:
+        params = {"contact_model": cm, "posture": args.posture,
+                  "backrest_support": args.backrest_support}
+        png = render_occupant(out / f"occupant_{cm}.png", params)
+        xml = export_mjcf(out / f"occupant_{cm}.xml", params)
+        lines.append(f"- {cm}: `{png.name}`, MJCF `{xml.name}` "
+                     f"(`python -m mujoco.viewer --mjcf={xml}`)")
+    (out / "summary.md").write_text("\n".join(lines) + "\n")
+    print(f"wrote {out}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="seatmodel", description="Seated-human vibration model: lab tests, contact-model "
@@ -181,6 +199,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--workers", type=int, default=None)
     _common(p)
     p.set_defaults(func=cmd_ride)
+
+    p = sub.add_parser("render", help="PNG picture and MJCF file of the occupant on the seat")
+    p.add_argument("--contact-models", nargs="+", default=["MB_friction", "MB_shear", "FE"],
+                   choices=["MB_friction", "MB_shear", "FE"])
+    p.add_argument("--posture", default="erect", choices=["erect", "slouched"])
+    p.add_argument("--backrest-support", default="high", choices=["low", "middle", "high"])
+    _common(p, duration=False)
+    p.set_defaults(func=cmd_render)
     return parser
 
 
