@@ -1,11 +1,14 @@
 /* Plain C FMI 2.0 co-simulation host: proves an FMU loads and runs outside any Python.
  *
- * usage: test_host <unzipped FMU dir> <model identifier> <n steps> <step size s>
- *                  <input vr> <input value> <switch time s> <output vr>...
+ * usage: test_host [-i <instances>] <unzipped FMU dir> <model identifier> <n steps>
+ *                  <step size s> <input vr> <input value> <switch time s> <output vr>...
  * The input is 0 for steps starting before <switch time> and <input value> after.
- * Prints "t y1 y2 ..." lines (%.17g) after initialisation and after every step, and
- * "STATUS <name> <code>" for every call that did not return fmi2OK. Exit code 0 when
- * every call returned fmi2OK, 2 when fmi2Instantiate failed, 3 on another failure.
+ * With -i N (default 1) N instances live at the same time and are stepped in lockstep;
+ * instance k gets (k + 1) times the input. Prints "t y1 y2 ..." lines (%.17g) of
+ * instance 0 after initialisation and after every step ("I<k> t y1 ..." for instance
+ * k > 0), and "STATUS <name> <code>" for every call that did not return fmi2OK. Exit
+ * code 0 when every call returned fmi2OK, 2 when fmi2Instantiate failed, 3 on another
+ * failure.
  */
 #include <dlfcn.h>
 #include <stdarg.h>
@@ -46,8 +49,15 @@ static void logger(fmi2ComponentEnvironment env, fmi2String name, fmi2Status sta
 
 int main(int argc, char **argv)
 {
-    if (argc < 9) {
-        fprintf(stderr, "usage: %s dir id nsteps h vr_in u t_switch vr_out...\n", argv[0]);
+    int ninst = 1;
+    if (argc > 2 && strcmp(argv[1], "-i") == 0) {
+        ninst = atoi(argv[2]);
+        argv += 2;
+        argc -= 2;
+    }
+    if (argc < 9 || ninst < 1 || ninst > 8) {
+        fprintf(stderr, "usage: test_host [-i 1..8] dir id nsteps h vr_in u t_switch "
+                "vr_out...\n");
         return 1;
     }
     const char *dir = argv[1], *id = argv[2];
@@ -90,34 +100,49 @@ int main(int argc, char **argv)
     SYM(free_t, fmi2FreeInstance)
 
     fmi2CallbackFunctions cb = {logger, calloc, free, NULL, NULL};
-    fmi2Component c = fmi2Instantiate("host", fmi2CoSimulation, "", uri, &cb, fmi2False,
-                                      fmi2False);
-    if (!c) {
-        printf("INSTANTIATE FAILED\n");
-        dlclose(lib);
-        return 2;
+    fmi2Component inst[8];
+    for (int j = 0; j < ninst; ++j) {
+        char name[32];
+        snprintf(name, sizeof name, j ? "host%d" : "host", j);
+        inst[j] = fmi2Instantiate(name, fmi2CoSimulation, "", uri, &cb, fmi2False, fmi2False);
+        if (!inst[j]) {
+            printf("INSTANTIATE FAILED\n");
+            for (int i = 0; i < j; ++i) fmi2FreeInstance(inst[i]);
+            dlclose(lib);
+            return 2;
+        }
     }
     int failed = 0;
-    CALL(fmi2SetupExperiment(c, fmi2False, 0.0, 0.0, fmi2False, 0.0), "setup");
-    CALL(fmi2EnterInitializationMode(c), "enter");
-    CALL(fmi2ExitInitializationMode(c), "exit");
-    CALL(fmi2GetReal(c, vr_out, nout, y), "getReal");
     double t = 0.0;
-    printf("%.17g", t);
-    for (size_t i = 0; i < nout; ++i) printf(" %.17g", y[i]);
-    printf("\n");
-    for (int k = 0; k < nsteps; ++k) {
-        double val = (t >= t_switch - 1e-12) ? u : 0.0;
-        CALL(fmi2SetReal(c, &vr_in, 1, &val), "setReal");
-        CALL(fmi2DoStep(c, t, h, fmi2True), "doStep");
-        t = (k + 1) * h;
+    for (int j = 0; j < ninst; ++j) {
+        fmi2Component c = inst[j];
+        CALL(fmi2SetupExperiment(c, fmi2False, 0.0, 0.0, fmi2False, 0.0), "setup");
+        CALL(fmi2EnterInitializationMode(c), "enter");
+        CALL(fmi2ExitInitializationMode(c), "exit");
         CALL(fmi2GetReal(c, vr_out, nout, y), "getReal");
+        if (j) printf("I%d ", j);
         printf("%.17g", t);
         for (size_t i = 0; i < nout; ++i) printf(" %.17g", y[i]);
         printf("\n");
     }
-    CALL(fmi2Terminate(c), "terminate");
-    fmi2FreeInstance(c);
+    for (int k = 0; k < nsteps; ++k) {
+        for (int j = 0; j < ninst; ++j) {
+            fmi2Component c = inst[j];
+            double val = (t >= t_switch - 1e-12) ? u * (j + 1) : 0.0;
+            CALL(fmi2SetReal(c, &vr_in, 1, &val), "setReal");
+            CALL(fmi2DoStep(c, t, h, fmi2True), "doStep");
+            CALL(fmi2GetReal(c, vr_out, nout, y), "getReal");
+            if (j) printf("I%d ", j);
+            printf("%.17g", (k + 1) * h);
+            for (size_t i = 0; i < nout; ++i) printf(" %.17g", y[i]);
+            printf("\n");
+        }
+        t = (k + 1) * h;
+    }
+    for (int j = 0; j < ninst; ++j) {
+        CALL(fmi2Terminate(inst[j]), "terminate");
+        fmi2FreeInstance(inst[j]);
+    }
     dlclose(lib);
     fflush(stdout);
     return failed ? 3 : 0;
