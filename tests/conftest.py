@@ -31,3 +31,17 @@ class LabRuns:
 @pytest.fixture(scope="session")
 def lab_runs() -> LabRuns:
     return LabRuns()
+
+
+@pytest.fixture(scope="session")
+def project_fmus(tmp_path_factory):
+    """SeatedHuman.fmu and VehicleRide.fmu built once per session with build_fmu.py."""
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    out = tmp_path_factory.mktemp("project_fmus")
+    root = Path(__file__).resolve().parents[1]
+    subprocess.run([sys.executable, str(root / "build_fmu.py"), "--out", str(out)], check=True,
+                   capture_output=True)
+    return {"occupant": out / "SeatedHuman.fmu", "vehicle": out / "VehicleRide.fmu"}

@@ -1,0 +1,54 @@
+"""The low-level FMI loop with fmpy's FMU2Slave: instantiate, set parameters, step, read.
+
+    python examples/fmu2slave_loop.py [--fmu build/fmu/SeatedHuman.fmu]
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import shutil
+from pathlib import Path
+
+from fmpy import extract, read_model_description
+from fmpy.fmi2 import FMU2Slave
+
+
+def loop(fmu: str | Path = "build/fmu/SeatedHuman.fmu", *, duration: float = 2.0,
+         step: float = 1e-3, contact_model: int = 2) -> list[tuple[float, float, float]]:
+    """Drive a 2 Hz vertical sine (0.5 m/s2) into the seat; return (t, seat.a_z, head.a_z)."""
+    md = read_model_description(str(fmu))
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    unzipped = extract(str(fmu))
+    slave = FMU2Slave(guid=md.guid, unzipDirectory=unzipped,
+                      modelIdentifier=md.coSimulation.modelIdentifier, instanceName="occupant")
+    rows = []
+    try:
+        slave.instantiate()
+        slave.setupExperiment(startTime=0.0)
+        slave.enterInitializationMode()
+        slave.setInteger([vr["contact_model"]], [contact_model])   # Enumeration: 2 = MB_shear
+        slave.setReal([vr["body.mass"]], [80.0])
+        slave.exitInitializationMode()
+        t = 0.0
+        for _ in range(int(round(duration / step))):
+            a = 0.5 * math.sin(2 * math.pi * 2.0 * t)
+            slave.setReal([vr["seat.a_z"]], [a])
+            slave.doStep(currentCommunicationPoint=t, communicationStepSize=step)
+            t += step
+            head = slave.getReal([vr["head.a_z"]])[0]
+            rows.append((t, a, head))
+        slave.terminate()
+    finally:
+        slave.freeInstance()
+        shutil.rmtree(unzipped, ignore_errors=True)
+    return rows
+
+
+if __name__ == "__main__":
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--fmu", default="build/fmu/SeatedHuman.fmu")
+    a = p.parse_args()
+    rows = loop(a.fmu)
+    peak = max(abs(h) for _, _, h in rows[len(rows) // 2:])
+    print(f"{len(rows)} steps; head.a_z peak over the last second: {peak:.3f} m/s2")
