@@ -26,6 +26,19 @@
  *     passes it to _set_fmu_state(), (de)serialisation uses the class's
  *     _fmu_state_to_bytes / _fmu_state_from_bytes.
  *
+ * One process, several FMUs. Each build's slave module has a unique content-hashed name
+ * (<script>_<hash>), so two builds never share a module. Packages the slave imports
+ * (seatmodel, pythonfmu, numpy ...) are ordinary imports: a process holds one `seatmodel`
+ * - the first found on sys.path when it is first imported (in fmpy usually the host's own;
+ * in a native host the first FMU's resources/ copy) - and every FMU in the process uses
+ * it. This is deliberate: giving each FMU its own copy would need renamed packages, and
+ * the slaves import seatmodel lazily (at fmi2ExitInitializationMode), so swapping
+ * sys.modules around the import would not isolate them. It is safe because FMUs built by
+ * build_fmu.py from one tree carry identical copies, and seatmodel keeps no module-level
+ * mutable state (style rule; no cache or global found in it), so instances share no data
+ * through it. FMUs built from different seatmodel versions must not be loaded into one
+ * process; ModelSlave logs (fmi2OK, debug logging) which seatmodel an instance uses.
+ *
  * References: every PyObject* stored in a struct below is a strong (owned) reference
  * released exactly once; lists built for a call own their items (PyList_SET_ITEM steals
  * the new reference); borrowed references (PySys_GetObject, PyModule_GetDict,

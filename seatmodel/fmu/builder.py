@@ -3,8 +3,11 @@
 :func:`build_fmu` runs pythonfmu's ``FmuBuilder`` and then fixes what pythonfmu leaves
 out or gets wrong for native hosts:
 
-- the slave module gets a unique name ``<script stem>_<build hash>`` (pythonfmu imports
-  it by name, so two builds loaded in one process would otherwise share one module);
+- the slave module gets a unique name ``<script stem>_<build hash>`` (the FMU binary
+  imports it by name, so two builds loaded in one process would otherwise share one
+  module). Packages it imports, ``seatmodel`` included, are shared by all FMUs of a
+  process (first import wins; see ``fmu_src/native/fmu_bridge.c``): FMUs built from
+  different ``seatmodel`` versions must not be loaded into one process;
 - ``modelDescription.xml`` is replaced by :func:`~seatmodel.fmu.model_description.
   write_model_description` output (units, enumerations, InitialUnknowns, capabilities);
 - ``binaries/linux64/<id>.so`` is the FMU's only binary: our FMI 2.0 co-simulation

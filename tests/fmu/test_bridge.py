@@ -109,3 +109,30 @@ def test_ok_messages_only_with_debug_logging(toy_dir):
     loud.init()
     assert all(s >= 1 for s, _ in loud.messages[n:])
     loud.fmu.freeInstance()
+
+
+def test_instances_stepped_from_two_threads_at_once(make_instance):
+    """Each call takes the GIL itself: host threads other than the creating one work."""
+    import threading
+
+    solo = {u: make_instance(f"solo{u}").init().run([0.001] * 300, u=u) for u in (1.0, -2.0)}
+    insts = {u: make_instance(f"thread{u}").init() for u in (1.0, -2.0)}
+    got, errors = {}, []
+    barrier = threading.Barrier(2)
+
+    def work(u):
+        try:
+            barrier.wait()
+            got[u] = insts[u].run([0.001] * 300, u=u)
+        except Exception as exc:  # noqa: BLE001 - reported below
+            errors.append(exc)
+
+    threads = [threading.Thread(target=work, args=(u,)) for u in insts]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join(timeout=120)
+    assert not errors
+    for u in insts:
+        assert (got[u] == solo[u]).all()
+    assert not (solo[1.0] == solo[-2.0]).all()
