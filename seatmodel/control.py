@@ -125,15 +125,54 @@ def _starting_values(posture: str) -> PosturalControl:
     return PosturalControl(groups=groups)
 
 
-def postural_control(posture: str, contact_model: str, backrest_support: str) -> PosturalControl:
-    """The shipped parameters for a configuration.
+@dataclass(frozen=True)
+class ModelTuning:
+    """Everything calibration adjusts: postural control plus seat and foam compliance.
 
-    Calibrated parameter files in ``seatmodel/data/calibrated/`` (written by
-    ``seatmodel calibrate``) take precedence over the starting values.
+    ``cushion_pan`` and ``cushion_backrest`` are the total normal stiffness (N/m) and damping
+    (N.s/m) of the compliant cushion plates of each seat part; ``foam_young_modulus_pa``
+    (Pa) is the FE backrest foam's modulus. ``source`` says where the numbers come from.
     """
-    name = f"{contact_model}_{posture}_{backrest_support}.json"
-    try:
-        text = resources.files("seatmodel").joinpath("data", "calibrated", name).read_text()
-    except (FileNotFoundError, OSError):
-        return _starting_values(posture)
-    return PosturalControl.from_dict(json.loads(text)["postural_control"])
+
+    control: PosturalControl
+    cushion_pan: tuple[float, float] = (45e3, 1100.0)
+    cushion_backrest: tuple[float, float] = (24e3, 500.0)
+    foam_young_modulus_pa: float = 100e3
+    source: str = "starting values (seatmodel/control.py)"
+
+    def to_dict(self) -> dict:
+        return {"postural_control": self.control.to_dict(), "cushion_pan": list(self.cushion_pan),
+                "cushion_backrest": list(self.cushion_backrest),
+                "foam_young_modulus_pa": self.foam_young_modulus_pa, "source": self.source}
+
+    @classmethod
+    def from_dict(cls, data: Mapping) -> "ModelTuning":
+        return cls(control=PosturalControl.from_dict(data["postural_control"]),
+                   cushion_pan=tuple(data["cushion_pan"]),
+                   cushion_backrest=tuple(data["cushion_backrest"]),
+                   foam_young_modulus_pa=float(data["foam_young_modulus_pa"]),
+                   source=data.get("source", "calibrated"))
+
+
+def calibrated_file_names(contact_model: str, posture: str, backrest_support: str) -> list[str]:
+    """Calibrated files searched, most specific first."""
+    return [f"{contact_model}_{posture}_{backrest_support}.json",
+            f"{contact_model}_{posture}.json", f"{contact_model}.json"]
+
+
+def model_tuning(posture: str, contact_model: str, backrest_support: str) -> ModelTuning:
+    """The shipped tuning of a configuration.
+
+    Calibrated files in ``seatmodel/data/calibrated/`` (written by ``seatmodel calibrate``)
+    take precedence, the most specific first (``<model>_<posture>_<support>.json``, then
+    ``<model>_<posture>.json``, ``<model>.json``); without one, the starting values.
+    """
+    folder = resources.files("seatmodel").joinpath("data", "calibrated")
+    for name in calibrated_file_names(contact_model, posture, backrest_support):
+        try:
+            text = folder.joinpath(name).read_text()
+        except (FileNotFoundError, OSError):
+            continue
+        tuning = ModelTuning.from_dict(json.loads(text))
+        return replace(tuning, source=f"{tuning.source} ({name})")
+    return ModelTuning(control=_starting_values(posture))

@@ -40,7 +40,7 @@ import numpy as np
 from .anthropometry import Anthropometry
 from .body import POSTURES, OccupantLayout, lowest_along, occupant_layout, rot_y
 from .config import ModelConfig
-from .control import JOINT_GROUPS, SLIDE_GROUPS, PosturalControl, postural_control
+from .control import ModelTuning, model_tuning
 from .interface import G_STANDARD, SEGMENTS_ALL, SEGMENTS_ROT
 
 BASE_MASS_KG = 1e8
@@ -51,11 +51,10 @@ BACKREST_HEIGHT_M = {"low": 0.26, "middle": 0.44, "high": 0.68}
 PAN_DEPTH_M, PAN_WIDTH_M = 0.52, 0.50
 WEAK_SPRING_N_PER_M, WEAK_SPRING_N_S_PER_M = 300.0, 30.0
 
-#: Cushion compliance per seat part: total normal stiffness (N/m) and damping (N.s/m) of the
-#: compliant plates of that part, shared among its plates by contact share. The body-seat
-#: contact itself is hard (CONTACT_SOLREF): MuJoCo's soft contacts pass a fraction "d" of the
-#: base acceleration straight through, so compliance lives in physical springs instead.
-CUSHION = {"pan": (45e3, 1100.0), "backrest": (24e3, 500.0)}
+# Cushion compliance (ModelTuning.cushion_*) is the total normal stiffness and damping of the
+# compliant plates of a seat part, shared among its plates by contact share. The body-seat
+# contact itself is hard (CONTACT_SOLREF): MuJoCo's soft contacts pass a fraction "d" of the
+# base acceleration straight through, so compliance lives in physical springs instead.
 PLATE_MASS_KG = 0.25
 CONTACT_SOLREF = "0.004 1"
 FRICTION_SOLREF = "0.005 1"
@@ -73,7 +72,7 @@ class SceneInfo:
 
     xml: str
     config: ModelConfig
-    control: PosturalControl
+    tuning: ModelTuning
     drive_actuators: tuple[str, ...] = ("drive_x", "drive_y", "drive_z",
                                         "drive_rx", "drive_ry", "drive_rz")
     restraints: list[tuple[str, str, str, np.ndarray, np.ndarray]] = field(default_factory=list)
@@ -173,15 +172,15 @@ def _fit_occupant(layout: OccupantLayout, support: str) -> None:
             c.p1 = c.p1 - n_pan * (gap - 0.001)
 
 
-def build_scene(config: ModelConfig, control: PosturalControl | None = None) -> SceneInfo:
+def build_scene(config: ModelConfig, tuning: ModelTuning | None = None) -> SceneInfo:
     """Generate the MJCF of the occupant on the seat for ``config``."""
     anthro = Anthropometry(config.body_mass_kg, config.stature_m)
     layout = occupant_layout(anthro, POSTURES[config.posture])
     _fit_occupant(layout, config.backrest_support)
-    if control is None:
-        control = postural_control(config.posture, config.contact_model,
-                                   config.backrest_support)
-    info = SceneInfo(xml="", config=config, control=control,
+    if tuning is None:
+        tuning = model_tuning(config.posture, config.contact_model, config.backrest_support)
+    control = tuning.control
+    info = SceneInfo(xml="", config=config, tuning=tuning,
                      occupant_mass_kg=sum(f.segment.mass_kg for f in layout.frames.values()))
     cm = config.contact_model
     fe = cm == "FE"
@@ -241,7 +240,8 @@ def build_scene(config: ModelConfig, control: PosturalControl | None = None) -> 
                       quat=_fmt(_quat(r_back)), material="seat", rgba="0.2 0.22 0.28 1")
     else:
         from .seat.foam import FoamParams, add_foam_backrest
-        foam = FoamParams(height_m=height, friction=config.friction)
+        foam = FoamParams(height_m=height, friction=config.friction,
+                          young_modulus_pa=tuning.foam_young_modulus_pa)
         frame = ET.SubElement(backrest, "body", name="foam_frame",
                               pos=_fmt(up_back * (height / 2) - back_normal * foam.thickness_m),
                               quat=_fmt(_quat(r_back)))
@@ -258,7 +258,7 @@ def build_scene(config: ModelConfig, control: PosturalControl | None = None) -> 
         el = ET.SubElement(parent, "body", name=plate.name, pos=_fmt(plate.centre),
                            quat=_fmt(_quat(plate.rot)), gravcomp="1")
         if not config.rigid:
-            k, c = CUSHION[plate.part]
+            k, c = tuning.cushion_pan if plate.part == "pan" else tuning.cushion_backrest
             ET.SubElement(el, "joint", name=f"{plate.name}_tz", type="slide", axis="0 0 1",
                           stiffness=f"{k * plate.share:g}", damping=f"{c * plate.share:g}")
         ET.SubElement(el, "inertial", pos="0 0 0", mass=f"{PLATE_MASS_KG:g}",

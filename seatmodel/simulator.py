@@ -26,6 +26,7 @@ import numpy as np
 from mujoco import rollout
 
 from .config import ModelConfig, model_config
+from .control import ModelTuning
 from .errors import SimulationError
 from .interface import G_STANDARD, INPUT_NAMES, OUTPUT_NAMES, SEGMENTS_ALL, SEGMENTS_ROT
 from .scene import BASE_INERTIA_KG_M2, BASE_MASS_KG, SceneInfo, build_scene
@@ -222,6 +223,9 @@ class Simulator:
         :func:`seatmodel.config.model_config`.
     rigid : bool
         Test-only: locked joints and stiff contacts (rigid-body limit).
+    tuning : ModelTuning, optional
+        Postural-control and compliance parameters; default: the shipped (calibrated) ones
+        of the configuration (:func:`seatmodel.control.model_tuning`).
     """
 
     input_names = INPUT_NAMES
@@ -229,13 +233,17 @@ class Simulator:
 
     def __init__(self, parameters: Mapping[str, object] | None = None, *,
                  contact_model: str | None = None, rigid: bool = False,
-                 config: ModelConfig | None = None) -> None:
+                 config: ModelConfig | None = None, tuning: ModelTuning | None = None) -> None:
         self.config = config or model_config(parameters, contact_model, rigid=rigid)
-        self.scene = build_scene(self.config)
+        self.scene = build_scene(self.config, tuning)
         self.model = mujoco.MjModel.from_xml_string(self.scene.xml)
         self.data = mujoco.MjData(self.model)
         self._drive = np.array([self.model.actuator(n).id for n in self.scene.drive_actuators])
         self._gain = np.array([BASE_MASS_KG] * 3 + [BASE_INERTIA_KG_M2] * 3)
+        if not np.array_equal(self._drive, np.arange(6)):
+            raise AssertionError("the six drive actuators must come first")
+        self._drive_ctrl = self.data.ctrl[:6]  # a view into MuJoCo's control vector
+        self._h = float(self.model.opt.timestep)
         self._settle()
         self.reset()
 
@@ -348,32 +356,40 @@ class Simulator:
         time moves by exactly ``dt_s``. Raises ``ValueError`` for non-finite inputs or a
         non-positive step, :class:`SimulationError` when the physics becomes invalid.
         """
-        u = np.asarray(inputs, dtype=float).reshape(-1)
+        u = np.asarray(inputs, dtype=float)
         if u.shape != (6,):
-            raise ValueError(f"inputs must have 6 values ({', '.join(INPUT_NAMES)}), got {u.shape}")
-        if not np.all(np.isfinite(u)):
+            u = u.reshape(-1)
+            if u.shape != (6,):
+                raise ValueError(f"inputs must have 6 values ({', '.join(INPUT_NAMES)}), "
+                                 f"got {u.shape}")
+        if not math.isfinite(float(u @ u)):
             bad = [n for n, v in zip(INPUT_NAMES, u) if not math.isfinite(v)]
             raise ValueError(f"non-finite input {', '.join(bad)}")
         if not (math.isfinite(dt_s) and dt_s > 0.0):
             raise ValueError(f"step size must be positive and finite, got {dt_s}")
         m, d = self.model, self.data
-        d.ctrl[self._drive] = u + self._bias
-        h = m.opt.timestep
+        np.add(u, self._bias, out=self._drive_ctrl)
+        h = self._h
         target = d.time + dt_s
-        n_full = int(round(dt_s / h))
-        if abs(dt_s - n_full * h) > 1e-9 * h:  # not a whole number of physics steps
-            n_full = int(math.floor(dt_s / h))
+        if abs(dt_s - h) <= 1e-9 * h:
+            n_full = 1
+        else:
+            n_full = int(round(dt_s / h))
+            if abs(dt_s - n_full * h) > 1e-9 * h:  # not a whole number of physics steps
+                n_full = int(math.floor(dt_s / h))
+        acc_rows, sensordata = self._acc_rows, d.sensordata
+        step1, step2 = mujoco.mj_step1, mujoco.mj_step2
         for _ in range(n_full):
-            mujoco.mj_step2(m, d)
-            self._acc_rows[:] = d.sensordata
-            mujoco.mj_step1(m, d)
+            step2(m, d)
+            acc_rows[:] = sensordata
+            step1(m, d)
         rest = target - d.time
         if rest > 1e-6 * h:
             m.opt.timestep = rest
             try:
-                mujoco.mj_step2(m, d)
-                self._acc_rows[:] = d.sensordata
-                mujoco.mj_step1(m, d)
+                step2(m, d)
+                acc_rows[:] = sensordata
+                step1(m, d)
             finally:
                 m.opt.timestep = h
         d.time = target
@@ -381,8 +397,9 @@ class Simulator:
 
     def _check(self) -> None:
         d = self.data
-        if not (np.all(np.isfinite(d.qpos)) and np.all(np.isfinite(d.qvel))
-                and np.all(np.abs(d.qacc) < _ACC_LIMIT)):
+        # one reduction each: NaN or Inf anywhere makes the sum non-finite
+        if not (math.isfinite(float(d.qvel @ d.qvel)) and math.isfinite(float(d.qpos @ d.qpos))
+                and float(np.abs(d.qacc).max()) < _ACC_LIMIT):
             raise SimulationError(f"the model went unstable at t = {d.time:.4f} s "
                                   "(non-finite or excessive state); reduce solver.dt or the input")
 
@@ -458,7 +475,8 @@ def _check_inputs(time: np.ndarray, seat_acc: np.ndarray) -> float:
 
 
 def simulate(time, seat_acc, contact_model: str = "MB_shear",
-             parameters: Mapping[str, object] | None = None, *, rigid: bool = False) -> Result:
+             parameters: Mapping[str, object] | None = None, *, rigid: bool = False,
+             tuning: ModelTuning | None = None) -> Result:
     """Run the occupant model on a seat acceleration record.
 
     Parameters
@@ -473,6 +491,8 @@ def simulate(time, seat_acc, contact_model: str = "MB_shear",
         FMU-named parameters (``body.mass``, ``posture`` ...).
     rigid : bool
         Test-only rigid-body limit (locked joints, stiff contacts).
+    tuning : ModelTuning, optional
+        Calibration hook: other postural-control and compliance parameters.
 
     Returns
     -------
@@ -483,7 +503,7 @@ def simulate(time, seat_acc, contact_model: str = "MB_shear",
     time = np.asarray(time, dtype=float)
     seat_acc = np.asarray(seat_acc, dtype=float)
     dt = _check_inputs(time, seat_acc)
-    sim = Simulator(parameters, contact_model=contact_model, rigid=rigid)
+    sim = Simulator(parameters, contact_model=contact_model, rigid=rigid, tuning=tuning)
     h = sim.model.opt.timestep
     ratio = dt / h
     n_sub = int(round(ratio))

@@ -124,6 +124,10 @@ class ModelSlave(Fmi2Slave):
             else:
                 raise TypeError(f"variable {v.name!r}: unsupported causality {v.causality!r}")
             self._register(i, v)
+        # vr -> position among the outputs, -1 for inputs and parameters (get_real fast path)
+        self._out_pos = np.full(len(table), -1, dtype=np.intp)
+        for k, i in enumerate(self._outputs_idx):
+            self._out_pos[i] = k
         self._mode = _INSTANTIATED
         self._start_time = 0.0
         self._model: SteppableModel | None = None
@@ -173,7 +177,7 @@ class ModelSlave(Fmi2Slave):
         outs = self._current_outputs()
         return outs[pos] if outs is not None else math.nan
 
-    def _current_outputs(self) -> list[float] | None:
+    def _current_outputs(self) -> np.ndarray | None:
         if self._model is None:
             self._fail(f"{self.instance_name}: outputs are computed when the FMU leaves "
                        "initialization mode (call fmi2ExitInitializationMode first)")
@@ -190,7 +194,7 @@ class ModelSlave(Fmi2Slave):
                 self._fail(f"non-finite model outputs at t = {self._model.time!r} s: "
                            f"{', '.join(bad)}; the model went unstable")
                 self._mode = _ERROR
-            self._outputs_cache = y.tolist()
+            self._outputs_cache = y
         return self._outputs_cache
 
     def _set_value(self, vr: int, value: float | int) -> bool:
@@ -246,6 +250,15 @@ class ModelSlave(Fmi2Slave):
 
     # pythonfmu calls these four from fmi2Get/SetReal/Integer; none may raise.
     def get_real(self, vrs: list[int]) -> list[float]:
+        # fast path: every vr an output (what a master reads each step)
+        try:
+            pos = self._out_pos[vrs]
+        except (IndexError, TypeError):
+            pos = None
+        if pos is not None and pos.size and pos.min() >= 0:
+            outs = self._current_outputs()
+            if outs is not None:
+                return outs[pos].tolist()
         out = []
         for vr in vrs:
             try:
