@@ -135,6 +135,55 @@ def cmd_ride(args) -> int:
     return 0
 
 
+def cmd_validate(args) -> int:
+    from seatmodel.validation import validate
+
+    fmu = _fmu(args.fmu, "SeatedHuman")
+    validate(fmu, args.out, duration_s=args.duration, workers=args.workers,
+             progress=not args.no_progress)
+    print((args.out / "summary.md").read_text())
+    return 0
+
+
+def cmd_calibrate(args) -> int:
+    from seatmodel.calibration import Problem, calibrate, install_result
+    from seatmodel.plotting import _new_figure, _save
+
+    out = args.out
+    lines = ["# Calibration", ""]
+    for cm in args.contact_models:
+        problem = Problem(cm, args.posture, args.backrest_support, duration_s=args.duration,
+                          seed=0, targets_path=str(args.targets) if args.targets else None,
+                          frf_path=str(args.frf_targets) if args.frf_targets else None)
+        report = calibrate(problem, out / cm, maxiter=args.maxiter, popsize=args.popsize,
+                           seed=args.seed, workers=args.workers, resume=not args.no_resume,
+                           progress=not args.no_progress)
+        fig = _new_figure((6, 3.5))
+        ax = fig.subplots()
+        gens = [h["generation"] for h in report["history"]]
+        ax.semilogy(gens, [h["best_objective"] for h in report["history"]], "o-", label="best")
+        ax.semilogy(gens, [h["mean_objective"] for h in report["history"]], ".--", label="mean")
+        ax.set_xlabel("generation")
+        ax.set_ylabel("objective")
+        ax.legend()
+        _save(fig, out / cm / "objective.png")
+        lines += [f"## {cm} ({args.posture}, backrest {args.backrest_support})", "",
+                  f"objective {report['objective']:.4g} after {len(report['history'])} "
+                  f"generations, wall time {report['wall_s']:.0f} s", "",
+                  "| parameter | value |", "|---|---|"]
+        lines += [f"| {k} | {v:.4g} |" for k, v in report["parameters"].items()]
+        lines += ["", "| target quantity | model |", "|---|---|"]
+        lines += [f"| {k} | {v:.3f} |" for k, v in report["measures"].items()]
+        if args.install:
+            path = install_result(report)
+            lines += ["", f"installed as the shipped default: `{path}`"]
+        lines.append("")
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "summary.md").write_text("\n".join(lines) + "\n")
+    print((out / "summary.md").read_text())
+    return 0
+
+
 def cmd_render(args) -> int:
     from seatmodel.render import export_mjcf, render_occupant
 
@@ -199,6 +248,31 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--workers", type=int, default=None)
     _common(p)
     p.set_defaults(func=cmd_ride)
+
+    p = sub.add_parser("validate", help="targets and the seed paper's findings, through the FMU")
+    p.add_argument("--fmu", type=Path, default=None, help="SeatedHuman.fmu (default build/fmu)")
+    p.add_argument("--workers", type=int, default=None)
+    _common(p)
+    p.set_defaults(func=cmd_validate)
+
+    p = sub.add_parser("calibrate", help="fit compliance (and, with FRF targets, postural) "
+                       "parameters to the human response targets")
+    p.add_argument("--contact-models", nargs="+", default=["MB_shear", "MB_friction", "FE"],
+                   choices=["MB_friction", "MB_shear", "FE"])
+    p.add_argument("--posture", default="erect", choices=["erect", "slouched"])
+    p.add_argument("--backrest-support", default="high", choices=["low", "middle", "high"])
+    p.add_argument("--maxiter", type=int, default=12, help="generations (default 12)")
+    p.add_argument("--popsize", type=int, default=6, help="population per parameter (default 6)")
+    p.add_argument("--seed", type=int, default=1, help="optimiser seed (same seed, same result)")
+    p.add_argument("--workers", type=int, default=None, help="parallel evaluations (cores)")
+    p.add_argument("--targets", type=Path, default=None, help="targets CSV (default: shipped)")
+    p.add_argument("--frf-targets", type=Path, default=None,
+                   help="measured FRFs to fit too (format: seatmodel/data/frf_targets_example.csv)")
+    p.add_argument("--no-resume", action="store_true", help="ignore an existing checkpoint")
+    p.add_argument("--install", action="store_true",
+                   help="write the result into the package as the shipped default")
+    _common(p)
+    p.set_defaults(func=cmd_calibrate)
 
     p = sub.add_parser("render", help="PNG picture and MJCF file of the occupant on the seat")
     p.add_argument("--contact-models", nargs="+", default=["MB_friction", "MB_shear", "FE"],

@@ -196,16 +196,5 @@ def test_instability_is_reported_not_returned_as_nan():
         simulate(t, acc)
 
 
-@pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="not reproduced with the uncalibrated starting "
-                   "parameters: MB_friction pins the buttocks and the pelvis pitches more "
-                   "(see README, Validation status); calibration is open work")
-def test_friction_restricts_trunk_pitch_in_fore_aft(lab_runs):
-    """Seed paper: MB_friction allows less trunk rotation than MB_shear (fore-aft, < 3 Hz)."""
-    f_ = {}
-    for cm in ("MB_friction", "MB_shear"):
-        r = lab_runs(cm, "x")
-        f, h, _ = transmissibility(r["seat.a_x"], r["trunk.r_y"], FS)
-        band = (f >= 0.3) & (f <= 3.0)
-        f_[cm] = np.nanmean(np.abs(h[band]))
-    assert f_["MB_friction"] < f_["MB_shear"], f_
+# The seed paper's finding (MB_friction restricts trunk pitch in fore-aft excitation) is
+# tested with the shipped parameters in tests/test_findings.py.

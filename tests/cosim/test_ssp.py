@@ -80,3 +80,28 @@ def test_ssp_runs_in_ecos_like_the_harness(fmus, tmp_path, ecos_exe):
     # the print quantisation (5e-7) plus a little
     for name in ("vehicle.seat.a_z", "vehicle.seat.alpha_y", "occupant.seat.F_z"):
         assert np.max(abs(e[name] - h[name])) < 2e-6, name
+
+
+def test_ssp_vehicle_with_seated_human_runs_in_ecos(project_fmus, tmp_path, ecos_exe):
+    """The product case: VehicleRide + SeatedHuman exported as SSP, run in ecos and in the
+    harness (both Jacobi). Tolerance: ecos prints 6 decimals; 1e-5 covers the printing."""
+    params = {"vehicle": {"vehicle.speed": 20.0, "road.seed": 3}, "occupant": {"body.mass": 75.0}}
+    ssp = write_ssp(tmp_path / "ride_human.ssp", {"vehicle": project_fmus["vehicle"],
+                                                  "occupant": project_fmus["occupant"]},
+                    parameters=params, stop_time=1.0)
+    run = subprocess.run([ecos_exe, "simulate", "--path", str(ssp), "--stepSize", "0.001",
+                          "--stopTime", "1", "--parameterSet", "default", "--noParallel"],
+                         cwd=tmp_path, capture_output=True, text=True, timeout=600,
+                         env={"PATH": "/usr/bin:/bin", "HOME": str(tmp_path)})
+    assert run.returncode == 0, run.stdout + run.stderr
+    e = _read_ecos_csv(tmp_path / "ride_human.csv")
+    names = ["vehicle.seat.a_z", "occupant.head.a_z", "occupant.seat.F_z"]
+    h = simulate_ssp(ssp, 0.001, method="jacobi", record=names)
+    # ecos may stop one row short of the harness (it leaves out t = stop_time)
+    n = len(e["time"])
+    assert n >= len(h) - 1 and np.allclose(e["time"], h["time"][:n], atol=1e-9)
+    h = h[:n]
+    assert e["occupant.seat.F_z"][0] == pytest.approx(-75 * G_STANDARD, rel=1e-3)
+    assert np.std(e["occupant.head.a_z"]) > 0.01
+    for name in names:
+        assert np.max(abs(e[name] - h[name])) < 1e-5 * max(1.0, np.max(abs(h[name]))), name
