@@ -14,15 +14,13 @@ The model follows :class:`SteppableModel`. Value references are the table indice
 (pythonfmu numbers variables in registration order, and they are registered in table
 order). Times are in s.
 
-Error reporting. pythonfmu 0.7.0 turns any Python exception escaping a slave method
-into ``fmi2Fatal`` *and destroys the Python instance* (later calls on the instance
-use freed objects), and turns ``do_step() -> False`` into ``fmi2Discard``. Its log
-messages reach the host only when debug logging is on. So no method of this class
-lets an exception escape: every problem is logged at status ``fmi2Error`` (naming the
-problem) and the method returns normally (``do_step`` returns ``False``). The native
-loader of the FMU (``fmu_src/native/fmu_loader.c``) forwards such messages to the
-host's logger whatever the debug-logging setting and returns ``fmi2Error`` from the
-FMI call during which an error was logged, so hosts see ``fmi2Error`` plus a message.
+Error reporting. The FMU binary is seatmodel's own FMI 2.0 bridge
+(``fmu_src/native/fmu_bridge.c``); pythonfmu provides only the Python base class. No method
+of this class lets an exception escape: every problem is logged at status ``fmi2Error``
+(naming the problem) and the method returns normally (``do_step`` returns ``False``). The
+bridge passes each message to the host's logger (as ``"%s"``, never as a format string) and
+returns ``fmi2Error`` from the FMI call during which an error was logged; an exception that
+escapes anyway also becomes ``fmi2Error`` with its traceback logged, never a crash.
 """
 
 from __future__ import annotations
