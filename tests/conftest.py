@@ -2,6 +2,12 @@
 
 from __future__ import annotations
 
+import importlib.util
+import os
+import shutil
+import stat
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -45,3 +51,23 @@ def project_fmus(tmp_path_factory):
     subprocess.run([sys.executable, str(root / "build_fmu.py"), "--out", str(out)], check=True,
                    capture_output=True)
     return {"occupant": out / "SeatedHuman.fmu", "vehicle": out / "VehicleRide.fmu"}
+
+
+@pytest.fixture(scope="session")
+def ecos_exe(tmp_path_factory) -> str:
+    """Path of an executable ecos CLI (copied from ecospy and made executable if needed)."""
+    for cand in (shutil.which("ecos"), str(Path(__file__).resolve().parents[1] / ".venv" / "bin" / "ecos")):
+        if cand and os.path.isfile(cand) and os.access(cand, os.X_OK):
+            return cand
+    spec = importlib.util.find_spec("ecospy")
+    if spec is None or not spec.submodule_search_locations:
+        pytest.skip("ecospy (ecos) not installed")
+    binaries = Path(list(spec.submodule_search_locations)[0]) / "binaries"
+    if not (binaries / "ecos").is_file():
+        pytest.skip("ecospy ships no ecos executable for this platform")
+    d = tmp_path_factory.mktemp("ecos")
+    for name in ("ecos", "proxyfmu", "libecosc.so"):
+        if (binaries / name).is_file():
+            shutil.copy2(binaries / name, d / name)
+            (d / name).chmod((d / name).stat().st_mode | stat.S_IXUSR)
+    return str(d / "ecos")

@@ -43,22 +43,3 @@ def fmus(tmp_path_factory) -> dict[str, Path]:
                          description="rigid point-mass occupant")
     return {"vehicle": vehicle, "occupant": occupant}
 
-
-@pytest.fixture(scope="session")
-def ecos_exe(tmp_path_factory) -> str:
-    """Path of an executable ecos CLI (copied from ecospy and made executable if needed)."""
-    for cand in (shutil.which("ecos"), str(ROOT / ".venv" / "bin" / "ecos")):
-        if cand and os.path.isfile(cand) and os.access(cand, os.X_OK):
-            return cand
-    spec = importlib.util.find_spec("ecospy")
-    if spec is None or not spec.submodule_search_locations:
-        pytest.skip("ecospy (ecos) not installed")
-    binaries = Path(list(spec.submodule_search_locations)[0]) / "binaries"
-    if not (binaries / "ecos").is_file():
-        pytest.skip("ecospy ships no ecos executable for this platform")
-    d = tmp_path_factory.mktemp("ecos")
-    for name in ("ecos", "proxyfmu", "libecosc.so"):
-        if (binaries / name).is_file():
-            shutil.copy2(binaries / name, d / name)
-            (d / name).chmod((d / name).stat().st_mode | stat.S_IXUSR)
-    return str(d / "ecos")

@@ -55,22 +55,6 @@ def toy_dir(toy_fmu, tmp_path_factory) -> Path:
 
 
 @pytest.fixture(scope="session")
-def ecos_exe(tmp_path_factory) -> Path:
-    """ecospy's ecos binary, copied and made executable (the wheel ships it 0644)."""
-    try:
-        import ecospy
-    except ImportError:
-        pytest.skip("ecospy not installed")
-    src = Path(ecospy.__file__).parent / "binaries" / "ecos"
-    if not src.is_file():
-        pytest.skip("ecos binary missing in ecospy")
-    dst = tmp_path_factory.mktemp("ecos") / "ecos"
-    shutil.copy2(src, dst)
-    dst.chmod(dst.stat().st_mode | stat.S_IXUSR)
-    return dst
-
-
-@pytest.fixture(scope="session")
 def c_host(tmp_path_factory) -> Path:
     if shutil.which("gcc") is None:
         pytest.skip("gcc not available")
