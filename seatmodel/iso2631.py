@@ -31,6 +31,8 @@ from typing import Any
 import numpy as np
 from scipy import signal
 
+from .analysis import _check_fs
+
 __all__ = [
     "WeightingParams",
     "WEIGHTINGS",
@@ -167,15 +169,6 @@ VDV_RATIO_LIMIT = 1.75
 
 # --------------------------------------------------------------------------- checks
 
-
-def _check_fs(fs: float) -> float:
-    try:
-        fs = float(fs)
-    except (TypeError, ValueError):
-        raise ValueError(f"fs must be a positive number (Hz), got {fs!r}") from None
-    if not (math.isfinite(fs) and fs > 0):
-        raise ValueError(f"fs must be a positive finite sampling rate (Hz), got {fs}")
-    return fs
 
 
 def _check_signal(x: Any, name: str = "x", min_len: int = 1) -> np.ndarray:
