@@ -47,7 +47,7 @@ from typing import Mapping, Sequence
 
 import numpy as np
 
-from .control import ModelTuning, model_tuning
+from .control import ModelTuning, apply_parameters, model_tuning
 from .targets import FrfPoint, Target, frf_measures, load_targets, vertical_measures
 
 
@@ -90,10 +90,6 @@ POSTURAL_BOUNDS = (
     Bound("neural_lag_s", 0.02, 0.12),
 )
 
-#: Mass shares (of body mass) carried by each damped element, to turn ratios into N.s/m.
-_MASS_SHARE = {"cushion_pan": 0.6, "cushion_backrest": 0.25, "spine": 0.45, "viscera": 0.065}
-
-
 def parameter_bounds(contact_model: str, frf: bool = False) -> tuple[Bound, ...]:
     bounds = list(VERTICAL_BOUNDS)
     if contact_model == "FE":
@@ -101,39 +97,6 @@ def parameter_bounds(contact_model: str, frf: bool = False) -> tuple[Bound, ...]
     if frf:
         bounds += list(POSTURAL_BOUNDS)
     return tuple(bounds)
-
-
-def apply_parameters(base: ModelTuning, values: Mapping[str, float],
-                     body_mass_kg: float = 75.0) -> ModelTuning:
-    """A :class:`ModelTuning` with the calibrated ``values`` put in."""
-    def damping(prefix: str, k: float) -> float:
-        return values[f"{prefix}_zeta"] * 2.0 * math.sqrt(k * _MASS_SHARE[prefix] * body_mass_kg)
-
-    tuning = base
-    groups = dict(base.control.groups)
-    if "cushion_pan_k" in values:
-        k = values["cushion_pan_k"]
-        tuning = replace(tuning, cushion_pan=(k, damping("cushion_pan", k)))
-    if "cushion_backrest_k" in values:
-        k = values["cushion_backrest_k"]
-        tuning = replace(tuning, cushion_backrest=(k, damping("cushion_backrest", k)))
-    for prefix, group in (("spine", "spine_compression"), ("viscera", "viscera")):
-        if f"{prefix}_k" in values:
-            k = values[f"{prefix}_k"]
-            groups[group] = replace(groups[group], stiffness=k, damping=damping(prefix, k))
-    for name, group in (("lumbar_kp", "lumbar"), ("thoracic_kp", "thoracic")):
-        if name in values:
-            groups[group] = replace(groups[group], kp=values[name])
-    if "neck_kp" in values:
-        for group in ("lower_neck", "upper_neck"):
-            groups[group] = replace(groups[group], kp=values["neck_kp"])
-    control = replace(base.control, groups=groups)
-    if "neural_lag_s" in values:
-        control = replace(control, neural_lag_s=values["neural_lag_s"])
-    tuning = replace(tuning, control=control)
-    if "foam_young_modulus_pa" in values:
-        tuning = replace(tuning, foam_young_modulus_pa=values["foam_young_modulus_pa"])
-    return tuning
 
 
 @dataclass(frozen=True)
@@ -275,16 +238,21 @@ def calibrate(problem: Problem, out_dir: str | Path, *, maxiter: int = 12, popsi
 
 
 def install_result(report: Mapping, package_data_dir: str | Path | None = None) -> Path:
-    """Write a calibration result as the shipped tuning of its configuration."""
+    """Write a calibration result as the shipped compliance parameters of its contact model
+    (``<model>.json``: applied to every posture and backrest height, see
+    :func:`seatmodel.control.model_tuning`)."""
     p = report["problem"]
     folder = Path(package_data_dir) if package_data_dir else \
         Path(__file__).resolve().parent / "data" / "calibrated"
     folder.mkdir(parents=True, exist_ok=True)
-    path = folder / f"{p['contact_model']}_{p['posture']}_{p['backrest_support']}.json"
-    data = dict(report["tuning"])
-    data["calibration"] = {k: report[k] for k in ("objective", "measures", "parameters",
-                                                  "seed", "maxiter", "popsize", "wall_s")}
-    path.write_text(json.dumps(data, indent=1))
+    path = folder / f"{p['contact_model']}.json"
+    data = {"parameters": report["parameters"],
+            "source": f"calibrated with seatmodel calibrate (seed {report['seed']}, "
+                      f"{report['maxiter']} generations) at {p['posture']} / backrest "
+                      f"{p['backrest_support']}, {p['duration_s']:g} s vertical runs",
+            "calibration": {k: report[k] for k in ("objective", "measures", "seed", "maxiter",
+                                                   "popsize", "wall_s", "problem")}}
+    path.write_text(json.dumps(data, indent=1, default=float))
     return path
 
 

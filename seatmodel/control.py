@@ -28,6 +28,7 @@ Gains are starting values of the order reported for human trunk and neck control
 from __future__ import annotations
 
 import json
+import math
 from dataclasses import asdict, dataclass, field, replace
 from importlib import resources
 from typing import Mapping
@@ -154,25 +155,68 @@ class ModelTuning:
                    source=data.get("source", "calibrated"))
 
 
+#: Mass shares (of body mass) carried by each damped element, to turn ratios into N.s/m.
+_MASS_SHARE = {"cushion_pan": 0.6, "cushion_backrest": 0.25, "spine": 0.45, "viscera": 0.065}
+
+
+def apply_parameters(base: ModelTuning, values: Mapping[str, float],
+                     body_mass_kg: float = 75.0) -> ModelTuning:
+    """A :class:`ModelTuning` with the calibrated ``values`` put in."""
+    def damping(prefix: str, k: float) -> float:
+        return values[f"{prefix}_zeta"] * 2.0 * math.sqrt(k * _MASS_SHARE[prefix] * body_mass_kg)
+
+    tuning = base
+    groups = dict(base.control.groups)
+    if "cushion_pan_k" in values:
+        k = values["cushion_pan_k"]
+        tuning = replace(tuning, cushion_pan=(k, damping("cushion_pan", k)))
+    if "cushion_backrest_k" in values:
+        k = values["cushion_backrest_k"]
+        tuning = replace(tuning, cushion_backrest=(k, damping("cushion_backrest", k)))
+    for prefix, group in (("spine", "spine_compression"), ("viscera", "viscera")):
+        if f"{prefix}_k" in values:
+            k = values[f"{prefix}_k"]
+            groups[group] = replace(groups[group], stiffness=k, damping=damping(prefix, k))
+    for name, group in (("lumbar_kp", "lumbar"), ("thoracic_kp", "thoracic")):
+        if name in values:
+            groups[group] = replace(groups[group], kp=values[name])
+    if "neck_kp" in values:
+        for group in ("lower_neck", "upper_neck"):
+            groups[group] = replace(groups[group], kp=values["neck_kp"])
+    control = replace(base.control, groups=groups)
+    if "neural_lag_s" in values:
+        control = replace(control, neural_lag_s=values["neural_lag_s"])
+    tuning = replace(tuning, control=control)
+    if "foam_young_modulus_pa" in values:
+        tuning = replace(tuning, foam_young_modulus_pa=values["foam_young_modulus_pa"])
+    return tuning
+
+
+
 def calibrated_file_names(contact_model: str, posture: str, backrest_support: str) -> list[str]:
     """Calibrated files searched, most specific first."""
-    return [f"{contact_model}_{posture}_{backrest_support}.json",
-            f"{contact_model}_{posture}.json", f"{contact_model}.json"]
+    return [f"{contact_model}_{posture}_{backrest_support}.json", f"{contact_model}.json"]
 
 
 def model_tuning(posture: str, contact_model: str, backrest_support: str) -> ModelTuning:
     """The shipped tuning of a configuration.
 
-    Calibrated files in ``seatmodel/data/calibrated/`` (written by ``seatmodel calibrate``)
-    take precedence, the most specific first (``<model>_<posture>_<support>.json``, then
-    ``<model>_<posture>.json``, ``<model>.json``); without one, the starting values.
+    Files in ``seatmodel/data/calibrated/`` (written by ``seatmodel calibrate --install``):
+    ``<model>_<posture>_<support>.json`` holds a complete tuning for one configuration;
+    ``<model>.json`` holds calibrated body and seat compliance parameters (cushions, spine,
+    viscera, foam: physical properties that do not change with posture), applied on top of
+    each posture's own postural-control values. Without a file: the starting values.
     """
     folder = resources.files("seatmodel").joinpath("data", "calibrated")
+    base = ModelTuning(control=_starting_values(posture))
     for name in calibrated_file_names(contact_model, posture, backrest_support):
         try:
-            text = folder.joinpath(name).read_text()
+            data = json.loads(folder.joinpath(name).read_text())
         except (FileNotFoundError, OSError):
             continue
-        tuning = ModelTuning.from_dict(json.loads(text))
-        return replace(tuning, source=f"{tuning.source} ({name})")
-    return ModelTuning(control=_starting_values(posture))
+        if "postural_control" in data:
+            tuning = ModelTuning.from_dict(data)
+            return replace(tuning, source=f"{tuning.source} ({name})")
+        tuning = apply_parameters(base, data["parameters"])
+        return replace(tuning, source=f"{data.get('source', 'calibrated')} ({name})")
+    return base

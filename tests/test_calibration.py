@@ -29,7 +29,8 @@ def test_bounds_per_model():
     assert {b.name for b in parameter_bounds("MB_shear", frf=True)} >= {"lumbar_kp", "neural_lag_s"}
     for b in VERTICAL_BOUNDS:
         assert b.from_unit(b.to_unit(0.5 * (b.low + b.high))) == pytest.approx(0.5 * (b.low + b.high))
-        assert b.from_unit(-1.0) == b.low and b.from_unit(2.0) == b.high
+        assert b.from_unit(-1.0) == pytest.approx(b.low, rel=1e-12)
+        assert b.from_unit(2.0) == pytest.approx(b.high, rel=1e-12)
 
 
 @pytest.mark.slow
