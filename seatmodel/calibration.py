@@ -128,6 +128,26 @@ def _lab(problem: Problem, tuning: ModelTuning, axis: str):
                     tuning=tuning)
 
 
+REST_LIMIT = 0.01
+"""Largest acceleration (m/s2) allowed with zero input: a candidate that does not stay at rest
+(a limit cycle, an instability) is rejected whatever its frequency response."""
+
+
+def at_rest_acceleration(problem: Problem, tuning: ModelTuning, duration_s: float = 5.0) -> float:
+    """Largest |a| of the five measurement points in ``duration_s`` of zero input (m/s2)."""
+    from .interface import AXES, SEGMENTS_ALL
+    from .simulator import simulate
+
+    t = np.arange(int(round(duration_s * 1000)) + 1) / 1000.0
+    try:
+        r = simulate(t, np.zeros((t.size, 6)), problem.contact_model,
+                     {"posture": problem.posture, "backrest_support": problem.backrest_support},
+                     tuning=tuning)
+    except Exception:  # noqa: BLE001 - unstable
+        return math.inf
+    return float(max(np.max(np.abs(r[f"{s}.a_{a}"])) for s in SEGMENTS_ALL for a in AXES))
+
+
 def evaluate(problem: Problem, values: Mapping[str, float]) -> dict:
     """Run the model with ``values``; return measures, per-target distances and objective."""
     base = model_tuning(problem.posture, problem.contact_model, problem.backrest_support)
@@ -139,10 +159,13 @@ def evaluate(problem: Problem, values: Mapping[str, float]) -> dict:
     except Exception as exc:  # an unstable candidate scores badly, it does not stop the search
         return {"objective": 1e3, "error": repr(exc), "measures": {}, "distances": {}}
     distances = {t.name: t.distance(measures[t.name]) for t in targets if t.name in measures}
+    rest = at_rest_acceleration(problem, tuning)
+    distances["at_rest"] = 0.0 if rest < REST_LIMIT else 10.0 + min(rest, 1e3)
     # inside every band, prefer the middle a little (a robust, unique optimum)
     centre = sum(((measures[t.name] - 0.5 * (t.lower + t.upper)) / (t.upper - t.lower)) ** 2
                  for t in targets if t.name in measures)
     objective = sum(d * d for d in distances.values()) + 0.02 * centre
+    measures = dict(measures, at_rest_max_acc=rest)
     if problem.frf_path:
         from .targets import load_frf_targets
 

@@ -55,7 +55,10 @@ WEAK_SPRING_N_PER_M, WEAK_SPRING_N_S_PER_M = 300.0, 30.0
 # compliant plates of a seat part, shared among its plates by contact share. The body-seat
 # contact itself is hard (CONTACT_SOLREF): MuJoCo's soft contacts pass a fraction "d" of the
 # base acceleration straight through, so compliance lives in physical springs instead.
-PLATE_MASS_KG = 0.25
+#: Moving mass of one cushion plate (kg): cushion foam plus the skin and soft tissue that move
+#: with it. With less, the most damped calibrated cushions (c ~ 2 kN.s/m) start a limit cycle
+#: with the hard body-plate contact under the 1 ms Euler step (measured with 0.25 kg).
+PLATE_MASS_KG = 1.0
 CONTACT_SOLREF = "0.004 1"
 FRICTION_SOLREF = "0.005 1"
 CONTACT_SOLIMP = "0.95 0.99 0.001 0.5 2"
