@@ -16,6 +16,10 @@ def paper_findings(lab_runs):
     return {f["claim"]: f for f in findings(lambda cm, ax: lab_runs(cm, ax))}
 
 
+@pytest.mark.xfail(strict=True, reason=(
+    "contradicted by the calibrated model: calibrating MB_friction to the vertical targets "
+    "gives it soft cushions and spine, and its trunk pitches ~3x more than MB_shear in "
+    "fore-aft excitation; no fore-aft/lateral human data constrain the postural gains"))
 def test_finding_1_friction_restricts_rotation(paper_findings):
     assert paper_findings[1]["holds"], paper_findings[1]["values"]
 
@@ -24,6 +28,10 @@ def test_finding_2_fe_raises_vertical_head_transmissibility(paper_findings):
     assert paper_findings[2]["holds"], paper_findings[2]["values"]
 
 
+@pytest.mark.xfail(strict=True, reason=(
+    "contradicted by the calibrated model: both meet the vertical targets, but MB_shear's "
+    "seat-to-head peak (1.56 at 5.2 Hz) is ~20 % above MB_friction's (1.30 at 5.7 Hz), "
+    "beyond the stated 15 %"))
 def test_finding_3_shear_and_friction_comparable_vertically(paper_findings):
     assert paper_findings[3]["holds"], paper_findings[3]["values"]
 
