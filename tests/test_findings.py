@@ -36,10 +36,16 @@ def test_finding_3_shear_and_friction_comparable_vertically(paper_findings):
     assert paper_findings[3]["holds"], paper_findings[3]["values"]
 
 
+@pytest.mark.xfail(strict=True, reason=(
+    "contradicted by the calibrated model in lateral excitation: MB_shear and FE differ by "
+    "~10 % in fore-aft but ~34 % in lateral (stated bound 25 %)"))
 def test_finding_4_shear_close_to_fe_horizontally(paper_findings):
     assert paper_findings[4]["holds"], paper_findings[4]["values"]
 
 
+@pytest.mark.xfail(strict=True, reason=(
+    "not reproduced: with the uncalibrated postural gains a low backrest gives more head "
+    "pitch than a high one in fore-aft excitation (no fore-aft human data calibrate them)"))
 def test_lower_back_support_reduces_head_motion_fore_aft(lab_runs):
     """Reference experiments (Mirakhorlo et al. 2022): a lower back support reduces head
     motion in fore-aft excitation."""
