@@ -205,3 +205,12 @@ def test_instability_is_reported_not_returned_as_nan():
 
 # The seed paper's finding (MB_friction restricts trunk pitch in fore-aft excitation) is
 # tested with the shipped parameters in tests/test_findings.py.
+
+
+def test_public_api_names():
+    import seatmodel
+
+    assert seatmodel.simulate is simulate and seatmodel.Simulator is Simulator
+    sig = seatmodel.excitation.random_noise(2.0, 100.0, rms=0.3, seed=0)
+    assert sig.shape == (200,) and abs(np.std(sig) - 0.3) < 1e-9
+    assert callable(seatmodel.analysis.transmissibility) and callable(seatmodel.iso2631.weight)
