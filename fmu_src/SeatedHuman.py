@@ -5,6 +5,7 @@ model :class:`seatmodel.simulator.Simulator` (one MuJoCo model generated from th
 builder as the Python API). Built by ``build_fmu.py``.
 """
 
+from seatmodel.fmu.native import simulator_program
 from seatmodel.fmu.slave_base import ModelSlave
 from seatmodel.interface import ENUMERATIONS, SEATED_HUMAN_VARIABLES
 
@@ -21,6 +22,7 @@ class SeatedHuman(ModelSlave):
 
     variables = SEATED_HUMAN_VARIABLES
     model_factory = staticmethod(make_model)
+    native_program = staticmethod(simulator_program)  # steps in the FMU binary, not Python
     enumerations = ENUMERATIONS
     model_description = ("Seated human (12-segment EHM with postural stabilisation) on a car "
                          "seat; inputs: 6-DOF seat acceleration; outputs: body motion and seat "

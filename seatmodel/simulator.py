@@ -326,7 +326,10 @@ class Simulator:
         mujoco.mj_setState(self.model, self.data, self._state0, STATE_SPEC)
         self.data.ctrl[:] = self._ctrl0
         mujoco.mj_forward(self.model, self.data)
-        self._acc_rows = self.data.sensordata.copy()
+        # one array for the object's life (updated in place: the FMU's native path uses it)
+        if not hasattr(self, "_acc_rows"):
+            self._acc_rows = np.empty(self.model.nsensordata)
+        self._acc_rows[:] = self.data.sensordata
 
     @property
     def time(self) -> float:
@@ -346,7 +349,7 @@ class Simulator:
                              f"{n + self.model.nsensordata}")
         mujoco.mj_setState(self.model, self.data, arr[:n].copy(), STATE_SPEC)
         mujoco.mj_step1(self.model, self.data)
-        self._acc_rows = arr[n:].copy()
+        self._acc_rows[:] = arr[n:]
 
     # -- stepping ------------------------------------------------------------------------
     def advance(self, inputs: np.ndarray, dt_s: float) -> None:
@@ -393,9 +396,10 @@ class Simulator:
             finally:
                 m.opt.timestep = h
         d.time = target
-        self._check()
+        self.check()
 
-    def _check(self) -> None:
+    def check(self) -> None:
+        """Raise :class:`SimulationError` if the state is non-finite or excessive."""
         d = self.data
         # one reduction each: NaN or Inf anywhere makes the sum non-finite
         if not (math.isfinite(float(d.qvel @ d.qvel)) and math.isfinite(float(d.qpos @ d.qpos))

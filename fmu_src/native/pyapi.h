@@ -49,6 +49,7 @@
     X(PyLong_FromUnsignedLong)                                                             \
     X(PyLong_FromLong)                                                                     \
     X(PyLong_AsLong)                                                                       \
+    X(PyLong_AsVoidPtr)                                                                    \
     X(PyFloat_FromDouble)                                                                  \
     X(PyFloat_AsDouble)                                                                    \
     X(PyBool_FromLong)                                                                     \

@@ -11,8 +11,9 @@ out or gets wrong for native hosts:
 - ``modelDescription.xml`` is replaced by :func:`~seatmodel.fmu.model_description.
   write_model_description` output (units, enumerations, InitialUnknowns, capabilities);
 - ``binaries/linux64/<id>.so`` is the FMU's only binary: our FMI 2.0 co-simulation
-  bridge (``fmu_src/native/fmu_loader.c`` + ``fmu_bridge.c``, compiled here with gcc),
-  which finds or starts CPython and calls the slave object through the CPython C API.
+  bridge (``fmu_src/native/fmu_loader.c`` + ``fmu_bridge.c`` + ``fmu_kernel.c``, compiled
+  here with gcc), which finds or starts CPython and calls the slave object through the
+  CPython C API (and steps a MuJoCo slave in C, see ``fmu_kernel.h``).
   pythonfmu's C++ library is not shipped (its 0.7.0 release corrupts the Python heap
   when several instances share a process); pythonfmu's Python package stays the slave's
   base class and is embedded in ``resources/pythonfmu/`` by its ``FmuBuilder``. Only
@@ -85,9 +86,9 @@ def _python_build_info() -> tuple[str, Path]:
     return include, lib
 
 
-NATIVE_SOURCES: tuple[str, ...] = ("fmu_loader.c", "fmu_bridge.c")
+NATIVE_SOURCES: tuple[str, ...] = ("fmu_loader.c", "fmu_bridge.c", "fmu_kernel.c")
 """C files of the FMU binary (in ``fmu_src/native``; headers ``fmu_loader.h``, ``pyapi.h``,
-``fmi2_abi.h``)."""
+``fmi2_abi.h``, ``fmu_kernel.h``)."""
 
 
 def compile_loader(out_file: Path, *, cc: str = "gcc") -> Path:
@@ -100,7 +101,7 @@ def compile_loader(out_file: Path, *, cc: str = "gcc") -> Path:
     include, _ = _python_build_info()
     srcs = [str(NATIVE_DIR / name) for name in NATIVE_SOURCES]
     cmd = [cc, "-O2", "-Wall", "-fPIC", "-shared", "-fvisibility=hidden", f"-I{include}",
-           f"-I{NATIVE_DIR}", "-o", str(out_file), *srcs, "-ldl", "-lpthread"]
+           f"-I{NATIVE_DIR}", "-o", str(out_file), *srcs, "-ldl", "-lpthread", "-lm"]
     res = subprocess.run(cmd, capture_output=True, text=True)
     if res.returncode != 0:
         raise FmuError(f"compiling the FMU loader failed ({' '.join(cmd)}):\n{res.stderr}")

@@ -17,39 +17,13 @@ import numpy as np
 import pytest
 from fmpy.fmi1 import FMICallException
 
-from .conftest import REPO, clean_env
+from .conftest import REPO, Logged, clean_env
 from .fmu_runs import H, Run, input_value, run_together
 
 pytestmark = pytest.mark.integration
 
 ERROR = 3
 RUNS_SCRIPT = Path(__file__).with_name("fmu_runs.py")
-
-
-@pytest.fixture(scope="session")
-def built(tmp_path_factory) -> Path:
-    out = tmp_path_factory.mktemp("real_fmus")
-    res = subprocess.run([sys.executable, str(REPO / "build_fmu.py"), "--out", str(out)],
-                         cwd=REPO, capture_output=True, text=True, timeout=600)
-    assert res.returncode == 0, res.stdout + res.stderr
-    return out
-
-
-def _unzip(built: Path, model: str, tmp_path_factory) -> Path:
-    from fmpy import extract
-
-    return Path(extract(str(built / f"{model}.fmu"),
-                        str(tmp_path_factory.mktemp(f"{model}_unzipped"))))
-
-
-@pytest.fixture(scope="session")
-def human_dir(built, tmp_path_factory) -> Path:
-    return _unzip(built, "SeatedHuman", tmp_path_factory)
-
-
-@pytest.fixture(scope="session")
-def vehicle_dir(built, tmp_path_factory) -> Path:
-    return _unzip(built, "VehicleRide", tmp_path_factory)
 
 
 def fresh_process_run(unzip_dir: Path, model: str, cm: int | None, n: int, out: Path):
@@ -239,49 +213,6 @@ def test_c_host_runs_two_seated_humans_at_once(c_host, human_dir):
 
 
 # ------------------------------------------------------------------ errors
-def _errors(messages: list[tuple[int, str]], start: int) -> str:
-    return "\n".join(m for s, m in messages[start:] if s == ERROR)
-
-
-class Logged(Run):
-    """A Run whose FMU messages are recorded (status, text)."""
-
-    def __init__(self, unzip_dir: Path, name: str) -> None:
-        from ctypes import byref
-
-        from fmpy import calloc, free, read_model_description
-        from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE,
-                               fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions,
-                               fmi2CallbackLoggerTYPE)
-        from fmpy.logging import addLoggerProxy
-
-        self.messages: list[tuple[int, str]] = []
-        self.md = read_model_description(str(unzip_dir))
-        self.model = "SeatedHuman"
-        self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
-        self.outs = [v.valueReference for v in self.md.modelVariables
-                     if v.causality == "output"]
-        cb = fmi2CallbackFunctions()
-        cb.logger = fmi2CallbackLoggerTYPE(
-            lambda env, n, status, cat, msg: self.messages.append((int(status),
-                                                                   msg.decode())))
-        cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-        cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-        addLoggerProxy(byref(cb))
-        self._cb = cb
-        self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=str(unzip_dir),
-                             modelIdentifier="SeatedHuman", instanceName=name)
-        self.fmu.instantiate(callbacks=cb)
-        self.k = 0
-
-    def expect_error(self, call, *args, match: str) -> None:
-        n = len(self.messages)
-        with pytest.raises(FMICallException) as info:
-            call(*args)
-        assert info.value.status == ERROR
-        assert match in _errors(self.messages, n), _errors(self.messages, n)
-
-
 def test_seated_human_error_paths_give_fmi2error_and_a_message(human_dir):
     run = Logged(human_dir, "errors")
     run.expect_error(run.fmu.doStep, 0.0, H,
