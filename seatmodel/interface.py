@@ -138,6 +138,11 @@ _INPUT_TEXT = {
     "seat.alpha_z": ("rad/s2", "seat-base angular acceleration about the seat z axis (yaw)"),
 }
 
+INPUT_LIMIT = 1000.0
+"""Largest accepted magnitude of a seat input (m/s2 or rad/s2; about 100 g): beyond any
+vehicle vibration, and a sustained 1000 m/s2 already breaks the occupant model. Inputs
+outside [-INPUT_LIMIT, INPUT_LIMIT] are rejected with a message."""
+
 #: Parameters: name -> Variable. Defaults here are the shipped (calibrated) defaults.
 PARAMETERS: tuple[Variable, ...] = (
     Variable("contact_model", "parameter", "", "backrest contact model", kind="Enumeration",
@@ -165,7 +170,8 @@ PARAMETERS: tuple[Variable, ...] = (
 )
 
 SEATED_HUMAN_VARIABLES: tuple[Variable, ...] = (
-    tuple(Variable(n, "input", _INPUT_TEXT[n][0], _INPUT_TEXT[n][1], start=0.0)
+    tuple(Variable(n, "input", _INPUT_TEXT[n][0], _INPUT_TEXT[n][1], start=0.0,
+                   min=-INPUT_LIMIT, max=INPUT_LIMIT)
           for n in INPUT_NAMES)
     + PARAMETERS
     + tuple(Variable(n, "output", u, d) for n, u, d in OUTPUT_ROWS)

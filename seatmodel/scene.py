@@ -202,7 +202,9 @@ def build_scene(config: ModelConfig, tuning: ModelTuning | None = None) -> Scene
     opt = ET.SubElement(root, "option", timestep=f"{config.timestep_s:.9g}",
                         gravity=f"0 0 {-G_STANDARD}", integrator="Euler", jacobian="dense",
                         tolerance="1e-10", iterations="50", ls_iterations="20", **friction_opts)
-    ET.SubElement(opt, "flag", warmstart="enable")
+    # autoreset off: an unstable state stays visible (non-finite) to the checks of the
+    # simulator and the FMU instead of MuJoCo silently resetting the model to qpos0
+    ET.SubElement(opt, "flag", warmstart="enable", autoreset="disable")
     ET.SubElement(root, "size", memory="20M")
     visual = ET.SubElement(root, "visual")
     ET.SubElement(visual, "global", offwidth="960", offheight="720")

@@ -28,13 +28,23 @@ from mujoco import rollout
 from .config import ModelConfig, model_config
 from .control import ModelTuning
 from .errors import SimulationError
-from .interface import G_STANDARD, INPUT_NAMES, OUTPUT_NAMES, SEGMENTS_ALL, SEGMENTS_ROT
+from .interface import (G_STANDARD, INPUT_LIMIT, INPUT_NAMES, OUTPUT_NAMES, SEGMENTS_ALL,
+                        SEGMENTS_ROT)
 from .scene import BASE_INERTIA_KG_M2, BASE_MASS_KG, SceneInfo, build_scene
 
 SETTLE_S = 12.0
 """Simulated settling time before t = 0 (s)."""
 STATE_SPEC = mujoco.mjtState.mjSTATE_INTEGRATION
-_ACC_LIMIT = 1e4  # m/s2: a model beyond this is reported unstable
+SENSOR_LIMIT = 1e6
+"""A model whose state is non-finite, or whose acceleration-stage sensor values (segment
+accelerations in m/s2 and rad/s2, contact forces in N ...) exceed this in magnitude at a
+communication point, is reported unstable. The Simulator, :func:`simulate` and the FMU's
+native step path apply exactly this test."""
+
+
+def _unstable_message(t_s: float) -> str:
+    return (f"the model went unstable at t = {t_s:.4f} s (non-finite or excessive state); "
+            "reduce solver.dt or the input")
 
 
 def _quat_rotvec(q: np.ndarray) -> np.ndarray:
@@ -356,8 +366,9 @@ class Simulator:
         """Hold ``inputs`` (6 seat accelerations, contract order) for ``dt_s`` seconds.
 
         Advances by whole physics steps plus one shorter last step, so that the model
-        time moves by exactly ``dt_s``. Raises ``ValueError`` for non-finite inputs or a
-        non-positive step, :class:`SimulationError` when the physics becomes invalid.
+        time moves by exactly ``dt_s``. Raises ``ValueError`` for non-finite inputs, inputs
+        beyond :data:`~seatmodel.interface.INPUT_LIMIT` or a non-positive step,
+        :class:`SimulationError` when the physics becomes invalid.
         """
         u = np.asarray(inputs, dtype=float)
         if u.shape != (6,):
@@ -365,9 +376,15 @@ class Simulator:
             if u.shape != (6,):
                 raise ValueError(f"inputs must have 6 values ({', '.join(INPUT_NAMES)}), "
                                  f"got {u.shape}")
-        if not math.isfinite(float(u @ u)):
+        uu = float(u @ u)
+        if not math.isfinite(uu):
             bad = [n for n, v in zip(INPUT_NAMES, u) if not math.isfinite(v)]
             raise ValueError(f"non-finite input {', '.join(bad)}")
+        if uu > INPUT_LIMIT * INPUT_LIMIT:
+            bad = [f"{n} = {float(v)!r}" for n, v in zip(INPUT_NAMES, u) if abs(v) > INPUT_LIMIT]
+            if bad:
+                raise ValueError(f"input {', '.join(bad)} outside [-{INPUT_LIMIT:g}, "
+                                 f"{INPUT_LIMIT:g}] (m/s2, rad/s2)")
         if not (math.isfinite(dt_s) and dt_s > 0.0):
             raise ValueError(f"step size must be positive and finite, got {dt_s}")
         m, d = self.model, self.data
@@ -399,13 +416,13 @@ class Simulator:
         self.check()
 
     def check(self) -> None:
-        """Raise :class:`SimulationError` if the state is non-finite or excessive."""
+        """Raise :class:`SimulationError` if the state is non-finite or the last step's
+        sensors exceed :data:`SENSOR_LIMIT`."""
         d = self.data
         # one reduction each: NaN or Inf anywhere makes the sum non-finite
         if not (math.isfinite(float(d.qvel @ d.qvel)) and math.isfinite(float(d.qpos @ d.qpos))
-                and float(np.abs(d.qacc).max()) < _ACC_LIMIT):
-            raise SimulationError(f"the model went unstable at t = {d.time:.4f} s "
-                                  "(non-finite or excessive state); reduce solver.dt or the input")
+                and float(np.abs(self._acc_rows).max()) <= SENSOR_LIMIT):
+            raise SimulationError(_unstable_message(d.time))
 
     def outputs(self) -> np.ndarray:
         """Current contract outputs, in :data:`OUTPUT_NAMES` order."""
@@ -471,6 +488,12 @@ def _check_inputs(time: np.ndarray, seat_acc: np.ndarray) -> float:
         row, col = np.argwhere(bad)[0]
         raise ValueError(f"seat_acc contains NaN or Inf (first at sample {row}, column "
                          f"{INPUT_NAMES[col]}; {int(bad.sum())} values in all)")
+    big = np.abs(seat_acc) > INPUT_LIMIT
+    if big.any():
+        row, col = np.argwhere(big)[0]
+        raise ValueError(f"seat_acc has values outside [-{INPUT_LIMIT:g}, {INPUT_LIMIT:g}] "
+                         f"(m/s2, rad/s2; first at sample {row}, column {INPUT_NAMES[col]}: "
+                         f"{float(seat_acc[row, col])!r})")
     steps = np.diff(time)
     dt = float(steps.mean())
     if not dt > 0 or np.max(np.abs(steps - dt)) > 1e-6 * dt:
@@ -546,8 +569,15 @@ def _rollout(sim: Simulator, seat_acc: np.ndarray, n_sub: int) -> np.ndarray:
     mujoco.mj_setState(m, d, state[-1], spec)
     mujoco.mj_step1(m, d)
     posvel[-1] = d.sensordata
-    out = sim.outmap.outputs(posvel, acc)
-    if not np.all(np.isfinite(out)) or np.any(np.abs(acc) > 1e6):
-        bad = int(np.argmax(~np.all(np.isfinite(out), axis=1)))
-        raise SimulationError(f"the model went unstable near t = {bad * n_sub * m.opt.timestep:.3f} s")
-    return out
+    # the Simulator's test at every communication point k >= 1 (state at k, last step's
+    # sensors), so that simulate fails exactly where the FMU would
+    nq, nv = m.nq, m.nv
+    qpos_adr = mujoco.mj_stateSize(m, mujoco.mjtState.mjSTATE_TIME)
+    at_points = state[n_sub - 1::n_sub, qpos_adr:qpos_adr + nq + nv]
+    with np.errstate(over="ignore", invalid="ignore"):
+        bad = ~(np.isfinite(np.einsum("ij,ij->i", at_points, at_points))
+                & (np.abs(acc[1:]).max(axis=1) <= SENSOR_LIMIT))
+    if bad.any():
+        k = int(np.argmax(bad)) + 1
+        raise SimulationError(_unstable_message(k * n_sub * m.opt.timestep))
+    return sim.outmap.outputs(posvel, acc)

@@ -167,6 +167,8 @@ def test_state_round_trip_is_bit_exact():
 @pytest.mark.parametrize("bad,match", [
     (lambda a: a.__setitem__((5, 2), np.nan), "NaN"),
     (lambda a: a.__setitem__((7, 0), np.inf), "Inf"),
+    (lambda a: a.__setitem__((9, 4), -1000.5), r"outside \[-1000, 1000\].*sample 9, column "
+                                                r"seat.alpha_y"),
 ])
 def test_bad_input_values(bad, match):
     t = np.arange(100) / FS
@@ -193,14 +195,25 @@ def test_bad_input_shapes_and_names():
         sim.advance([0, math.nan, 0, 0, 0, 0], 1e-3)
     with pytest.raises(ValueError, match="step size"):
         sim.advance(np.zeros(6), 0.0)
+    with pytest.raises(ValueError, match=r"seat.a_x = 2000.0 outside \[-1000, 1000\]"):
+        sim.advance([2000.0, 0, 0, 0, 0, 0], 1e-3)
+    sim.advance([1000.0, 0, 0, 0, 0, 0], 1e-3)  # the limit itself is accepted
 
 
 def test_instability_is_reported_not_returned_as_nan():
-    t = np.arange(400) / FS
-    acc = np.zeros((400, 6))
-    acc[100:, 2] = 5e5  # absurd shock: 50000 g
-    with pytest.raises(SimulationError, match="unstable"):
+    """A pitch acceleration of 1000 rad/s2 held breaks the model; simulate (rollout) and
+    stepping (the FMU's path) report it at the same communication point."""
+    t = np.arange(500) / FS
+    acc = np.zeros((500, 6))
+    acc[100:, 4] = 1000.0  # the largest accepted input
+    with pytest.raises(SimulationError, match="unstable at t = ") as whole:
         simulate(t, acc)
+    sim = Simulator()
+    with pytest.raises(SimulationError, match="unstable at t = ") as stepped:
+        for k in range(t.size - 1):
+            sim.advance(acc[k], 1e-3)
+    assert str(whole.value) == str(stepped.value)
+    assert 0.2 < sim.time < 0.5
 
 
 # The seed paper's finding (MB_friction restricts trunk pitch in fore-aft excitation) is

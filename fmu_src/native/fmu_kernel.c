@@ -20,8 +20,9 @@ int kernel_set_real(const KernelSpec *k, const unsigned int vr[], size_t nvr,
                     const double value[])
 {
     for (size_t i = 0; i < nvr; ++i) {
-        if (vr[i] >= (uint64_t)k->n_vars || k->in_pos[vr[i]] < 0 || !isfinite(value[i]))
-            return 0;
+        if (vr[i] >= (uint64_t)k->n_vars || k->in_pos[vr[i]] < 0) return 0;
+        const int64_t j = k->in_pos[vr[i]];
+        if (!(value[i] >= k->input_min[j] && value[i] <= k->input_max[j])) return 0; /* NaN too */
     }
     for (size_t i = 0; i < nvr; ++i) k->inputs[k->in_pos[vr[i]]] = value[i];
     return 1;
@@ -107,8 +108,8 @@ static int state_ok(const KernelProgram *p)
     for (int64_t i = 0; i < p->nq; ++i) sq += p->qpos[i] * p->qpos[i];
     for (int64_t i = 0; i < p->nv; ++i) sv += p->qvel[i] * p->qvel[i];
     if (!isfinite(sq) || !isfinite(sv)) return 0;
-    for (int64_t i = 0; i < p->nv; ++i)
-        if (!(fabs(p->qacc[i]) < p->acc_limit)) return 0; /* also NaN */
+    for (int64_t i = 0; i < p->nsensordata; ++i) /* Simulator.check, SENSOR_LIMIT */
+        if (!(fabs(p->acc_rows[i]) <= p->sensor_limit)) return 0; /* also NaN */
     return 1;
 }
 

@@ -47,7 +47,7 @@ typedef struct {
     void *data;
     int64_t state_time;      /* mjSTATE_TIME */
     double timestep;         /* physics step (s) */
-    double acc_limit;        /* |qacc| at or above this: unstable */
+    double sensor_limit;     /* |acc_rows| above this (or a non-finite state): unstable */
     int64_t max_substeps;    /* longer communication steps go to Python */
     int64_t n_in;            /* ctrl[k] = inputs[k] + bias[k], k < n_in */
     const double *bias;
@@ -56,7 +56,7 @@ typedef struct {
     const double *sensordata; /* positions/velocities at the communication point */
     double *acc_rows;         /* sensordata of the last physics step (accelerations, forces) */
     int64_t nq, nv;
-    const double *qpos, *qvel, *qacc;
+    const double *qpos, *qvel;
     /* outputs */
     int64_t n_out;
     int64_t n_acc;
@@ -89,6 +89,7 @@ typedef struct {
     const int64_t *in_pos;    /* per vr: index into inputs, or -1 */
     const int64_t *out_pos;   /* per vr: index into out, or -1 */
     double *inputs;
+    const double *input_min, *input_max; /* per input: accepted range */
     double *out;
     int64_t *out_valid;       /* 1: out holds the outputs of the current state */
 } KernelSpec;

@@ -41,10 +41,10 @@ class KernelProgram(ctypes.Structure):
         ("mj_step1", _P), ("mj_step2", _P), ("mj_getState", _P), ("mj_setState", _P),
         ("mju_mulQuat", _P), ("mju_quat2Vel", _P), ("mju_quat2Mat", _P),
         ("model", _P), ("data", _P), ("state_time", c_int64),
-        ("timestep", c_double), ("acc_limit", c_double), ("max_substeps", c_int64),
+        ("timestep", c_double), ("sensor_limit", c_double), ("max_substeps", c_int64),
         ("n_in", c_int64), ("bias", _P), ("ctrl", _P),
         ("nsensordata", c_int64), ("sensordata", _P), ("acc_rows", _P),
-        ("nq", c_int64), ("nv", c_int64), ("qpos", _P), ("qvel", _P), ("qacc", _P),
+        ("nq", c_int64), ("nv", c_int64), ("qpos", _P), ("qvel", _P),
         ("n_out", c_int64),
         ("n_acc", c_int64), ("acc_src", _P), ("acc_dst", _P), ("acc_off", _P),
         ("n_pv", c_int64), ("pv_src", _P), ("pv_dst", _P), ("pv_off", _P),
@@ -64,7 +64,7 @@ class KernelSpec(ctypes.Structure):
         ("program_size", c_uint64), ("program", POINTER(KernelProgram)),
         ("start_time", c_double), ("time_rtol", c_double), ("time_atol", c_double),
         ("n_vars", c_int64), ("in_pos", _P), ("out_pos", _P),
-        ("inputs", _P), ("out", _P), ("out_valid", _P),
+        ("inputs", _P), ("input_min", _P), ("input_max", _P), ("out", _P), ("out_valid", _P),
     ]
 
 
@@ -113,7 +113,7 @@ def simulator_program(sim: Any) -> tuple[KernelProgram, tuple[Any, ...]]:
     objects it points into (keep them alive as long as the program is used)."""
     import mujoco  # noqa: PLC0415
 
-    from seatmodel.simulator import _ACC_LIMIT  # noqa: PLC0415
+    from seatmodel.simulator import SENSOR_LIMIT  # noqa: PLC0415
 
     lib = _libmujoco()
     m, d, om = sim.model, sim.data, sim.outmap
@@ -125,7 +125,8 @@ def simulator_program(sim: Any) -> tuple[KernelProgram, tuple[Any, ...]]:
         setattr(p, name, _addr(getattr(lib, name)))
     p.model, p.data = m._address, d._address
     p.state_time = int(mujoco.mjtState.mjSTATE_TIME)
-    p.timestep, p.acc_limit, p.max_substeps = float(m.opt.timestep), _ACC_LIMIT, MAX_SUBSTEPS
+    p.timestep, p.sensor_limit = float(m.opt.timestep), SENSOR_LIMIT
+    p.max_substeps = MAX_SUBSTEPS
     p.n_in = len(sim.input_names)
     p.bias = a.f64(sim._bias)
     p.ctrl = _view(d.ctrl, np.float64)
@@ -133,7 +134,7 @@ def simulator_program(sim: Any) -> tuple[KernelProgram, tuple[Any, ...]]:
     p.sensordata = _view(d.sensordata, np.float64)
     p.acc_rows = _view(sim._acc_rows, np.float64)
     p.nq, p.nv = m.nq, m.nv
-    p.qpos, p.qvel, p.qacc = (_view(x, np.float64) for x in (d.qpos, d.qvel, d.qacc))
+    p.qpos, p.qvel = _view(d.qpos, np.float64), _view(d.qvel, np.float64)
     p.n_out = om.n_out
     p.n_acc = om.acc_src.size
     p.acc_src, p.acc_dst, p.acc_off = a.i64(om.acc_src), a.i64(om.acc_dst), a.f64(om.acc_off)
@@ -156,7 +157,8 @@ def simulator_program(sim: Any) -> tuple[KernelProgram, tuple[Any, ...]]:
 
 def kernel_spec(program: KernelProgram, *, start_time: float, time_rtol: float,
                 time_atol: float, in_pos: np.ndarray, out_pos: np.ndarray,
-                inputs: np.ndarray, out: np.ndarray, out_valid: np.ndarray) -> KernelSpec:
+                inputs: np.ndarray, input_min: np.ndarray, input_max: np.ndarray,
+                out: np.ndarray, out_valid: np.ndarray) -> KernelSpec:
     """The slave's side of a kernel; the arrays are shared, not copied (keep them alive)."""
     k = KernelSpec()
     k.magic, k.version, k.size = KERNEL_MAGIC, KERNEL_VERSION, ctypes.sizeof(KernelSpec)
@@ -166,5 +168,6 @@ def kernel_spec(program: KernelProgram, *, start_time: float, time_rtol: float,
     k.n_vars = in_pos.size
     k.in_pos, k.out_pos = _view(in_pos, np.int64), _view(out_pos, np.int64)
     k.inputs, k.out = _view(inputs, np.float64), _view(out, np.float64)
+    k.input_min, k.input_max = _view(input_min, np.float64), _view(input_max, np.float64)
     k.out_valid = _view(out_valid, np.int64)
     return k

@@ -140,8 +140,14 @@ class ModelSlave(Fmi2Slave):
         for k, i in enumerate(self._outputs_idx):
             self._out_pos[i] = k
         self._in_pos = np.full(len(table), -1, dtype=np.int64)
+        self._in_min = np.full(len(self._inputs_idx), -np.inf)
+        self._in_max = np.full(len(self._inputs_idx), np.inf)
         for k, i in enumerate(self._inputs_idx):
             self._in_pos[i] = k
+            if table[i].min is not None:
+                self._in_min[k] = table[i].min
+            if table[i].max is not None:
+                self._in_max[k] = table[i].max
         # outputs of the current state: valid while _out_valid[0] == 1 (shared, like
         # _inputs, with the FMU binary's native step path)
         self._out_buf = np.zeros(len(self._outputs_idx))
@@ -226,6 +232,10 @@ class ModelSlave(Fmi2Slave):
             x = float(value)
             if not math.isfinite(x):
                 self._fail(f"input {v.name!r} set to non-finite value {x!r}; value rejected")
+                return False
+            if (v.min is not None and x < v.min) or (v.max is not None and x > v.max):
+                self._fail(f"input {v.name!r} = {x!r} {v.unit} is outside "
+                           f"[{v.min!r}, {v.max!r}]; value rejected")
                 return False
             self._inputs[pos] = x
             return True
@@ -429,11 +439,12 @@ class ModelSlave(Fmi2Slave):
                 spec = kernel_spec(program, start_time=self._start_time, time_rtol=TIME_RTOL,
                                    time_atol=TIME_ATOL, in_pos=self._in_pos,
                                    out_pos=self._out_pos, inputs=self._inputs,
+                                   input_min=self._in_min, input_max=self._in_max,
                                    out=self._out_buf, out_valid=self._out_valid)
                 import ctypes  # noqa: PLC0415
 
-                shared = (self._in_pos, self._out_pos, self._inputs, self._out_buf,
-                          self._out_valid)
+                shared = (self._in_pos, self._out_pos, self._inputs, self._in_min,
+                          self._in_max, self._out_buf, self._out_valid)
                 self._kernel = (key, ctypes.addressof(spec), (spec, program, keep, shared))
                 self.log(f"{self.instance_name}: native step path on (whole physics steps, "
                          "inputs and outputs are handled in the FMU binary)", Fmi2Status.ok)

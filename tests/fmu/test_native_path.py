@@ -8,12 +8,14 @@ import math
 
 import numpy as np
 import pytest
+from fmpy.fmi1 import FMICallException
 
 from seatmodel.fmu.slave_base import ENV_NATIVE
 from seatmodel.interface import INPUT_NAMES, OUTPUT_NAMES, enum_value
-from seatmodel.simulator import Simulator
+from seatmodel.errors import SimulationError
+from seatmodel.simulator import Simulator, simulate
 
-from .conftest import Logged
+from .conftest import ERROR, Logged, _errors
 
 pytestmark = pytest.mark.integration
 
@@ -95,6 +97,18 @@ def test_inputs_written_natively_are_what_the_slave_sees(human_dir):
     run.free()
 
 
+@pytest.mark.parametrize("value", [1000.5, -2e3, math.nan, math.inf])
+def test_out_of_range_input_is_rejected_and_the_old_value_kept(human_dir, value):
+    run = Logged(human_dir, "range")
+    _init(run)
+    vr = run.vr["seat.a_z"]
+    run.fmu.setReal([vr], [1000.0])  # the limit itself is accepted
+    match = "non-finite value" if not math.isfinite(value) else "is outside [-1000.0, 1000.0]"
+    run.expect_error(run.fmu.setReal, [vr], [value], match=match)
+    assert run.fmu.getReal([vr]) == [1000.0]
+    run.free()
+
+
 def test_native_step_that_goes_unstable_is_reported(human_dir):
     run = Logged(human_dir, "unstable")
     _init(run)
@@ -102,10 +116,26 @@ def test_native_step_that_goes_unstable_is_reported(human_dir):
     outs = [run.vr[n] for n in OUTPUT_NAMES]
     run.fmu.doStep(0.0, H)
     good = run.fmu.getFMUstate()
-    run.fmu.setReal(ins, [0.0, 0.0, 1e9, 0.0, 0.0, 0.0])
-    run.expect_error(run.fmu.doStep, H, H, match="the model went unstable")
-    run.expect_error(run.fmu.doStep, 2 * H, H, match="in the error state")
+    # the largest accepted pitch acceleration, held: the model breaks within 0.5 s, at
+    # the same step as simulate's
+    run.fmu.setReal(ins, [0.0, 0.0, 0.0, 0.0, 1000.0, 0.0])
+    n = len(run.messages)
+    t = H
+    with pytest.raises(FMICallException) as info:
+        for _ in range(500):
+            run.fmu.doStep(t, H)
+            t += H
+    assert info.value.status == ERROR
+    time = np.arange(502) * H
+    acc = np.zeros((502, 6))
+    acc[1:, 4] = 1000.0
+    with pytest.raises(SimulationError) as whole:
+        simulate(time, acc, "MB_shear")
+    assert str(whole.value) in _errors(run.messages, n)
+    assert not any(ON in m for _, m in run.messages[n:])  # it was the native step
+    run.expect_error(run.fmu.doStep, t + H, H, match="in the error state")
     run.fmu.setFMUstate(good)  # back to the good state: the native path resumes
+    assert any(ON in m for _, m in run.messages[n:])
     run.fmu.setReal(ins, [0.0] * 6)
     run.fmu.doStep(H, H)
     assert np.all(np.isfinite(run.fmu.getReal(outs)))
