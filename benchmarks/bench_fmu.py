@@ -4,8 +4,10 @@ against seatmodel.simulate for the same run.
     python benchmarks/bench_fmu.py [--fmu build/fmu/SeatedHuman.fmu] [--seconds 35]
 
 The FMU loop is what a co-simulation master does each step: setReal of the six seat inputs,
-doStep(1 ms), getReal of all outputs (and, separately, of 12 outputs). The baseline is
-``seatmodel.simulate`` of the same input in the same run. Printed: microseconds per step,
+doStep(1 ms), getReal of all outputs (and, separately, of 12 outputs). It runs twice: in
+fmpy's ``FMU2Slave`` (Python master) and in ``benchmarks/fmu_c_host.c`` (a plain C master,
+as a native tool would drive it; compiled here with gcc, skipped without it). The baseline
+is ``seatmodel.simulate`` of the same input in the same run. Printed: microseconds per step,
 ratio, and real-time factors (35 s: the seed paper's case). Minimum of ``--repeat`` runs.
 Not a test: no bound is asserted.
 """
@@ -14,7 +16,10 @@ from __future__ import annotations
 
 import argparse
 import shutil
+import subprocess
+import tempfile
 import time
+from pathlib import Path
 
 import numpy as np
 from fmpy import extract, read_model_description
@@ -54,6 +59,39 @@ def fmu_loop_us(path: str, contact_model: str, acc: np.ndarray, n_outputs: int |
     return us
 
 
+HERE = Path(__file__).resolve().parent
+NATIVE = HERE.parent / "fmu_src" / "native"
+
+
+def compile_c_host(out_dir: Path) -> Path | None:
+    """Compile ``fmu_c_host.c``; None when gcc is missing."""
+    if shutil.which("gcc") is None:
+        return None
+    exe = out_dir / "fmu_c_host"
+    subprocess.run(["gcc", "-O2", "-Wall", f"-I{NATIVE}", "-o", str(exe),
+                    str(HERE / "fmu_c_host.c"), "-ldl"], check=True)
+    return exe
+
+
+def c_host_us(exe: Path, path: str, contact_model: str, acc: np.ndarray,
+              work: Path) -> float:
+    md = read_model_description(path)
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    outs = [v.valueReference for v in md.modelVariables if v.causality == "output"]
+    d = extract(path)
+    inputs = work / "inputs.f64"
+    np.ascontiguousarray(acc[:-1], dtype="<f8").tofile(inputs)
+    try:
+        res = subprocess.run([str(exe), d, str(enum_value("ContactModel", contact_model)),
+                              str(inputs), str(len(acc) - 1), "0.001",
+                              str(vr["contact_model"]), *(str(vr[n]) for n in INPUT_NAMES),
+                              *(str(o) for o in outs)],
+                             capture_output=True, text=True, check=True)
+    finally:
+        shutil.rmtree(d, ignore_errors=True)
+    return float(res.stdout.split("us_per_step")[1].split()[0])
+
+
 def simulate_us(contact_model: str, t: np.ndarray, acc: np.ndarray) -> float:
     n_short = 2001
     t0 = time.perf_counter()
@@ -74,15 +112,24 @@ def main(argv: list[str] | None = None) -> int:
     n = int(round(args.seconds * 1000)) + 1
     t = np.arange(n) / 1000.0
     acc = lab_input(random_noise(args.seconds + 1e-3, 1000.0, rms=0.3, seed=0)[:n], "z")
-    print(f"{args.seconds:g} s at 1 ms communication steps; minimum of {args.repeat} runs")
-    print(f"{'model':12s} {'FMU all outputs':>16s} {'FMU 12 outputs':>15s} {'simulate':>9s} "
-          f"{'ratio (all)':>12s} {'RT FMU':>7s} {'RT simulate':>12s}   (us per step)")
-    for cm in args.models:
-        all_us = min(fmu_loop_us(args.fmu, cm, acc, None) for _ in range(args.repeat))
-        few_us = min(fmu_loop_us(args.fmu, cm, acc, 12) for _ in range(args.repeat))
-        sim_us = min(simulate_us(cm, t, acc) for _ in range(args.repeat))
-        print(f"{cm:12s} {all_us:16.1f} {few_us:15.1f} {sim_us:9.1f} {all_us / sim_us:12.2f} "
-              f"{1e3 / all_us:7.1f} {1e3 / sim_us:12.1f}")
+    print(f"{args.seconds:g} s at 1 ms communication steps; minimum of {args.repeat} runs; "
+          "us per step (real-time factor)")
+    print(f"{'model':12s} {'simulate':>14s} {'fmpy, all out':>15s} {'fmpy, 12 out':>14s} "
+          f"{'C host, all':>14s} {'fmpy/simulate':>14s} {'C/simulate':>11s}")
+    with tempfile.TemporaryDirectory() as tmp:
+        exe = compile_c_host(Path(tmp))
+        for cm in args.models:
+            sim_us = min(simulate_us(cm, t, acc) for _ in range(args.repeat))
+            all_us = min(fmu_loop_us(args.fmu, cm, acc, None) for _ in range(args.repeat))
+            few_us = min(fmu_loop_us(args.fmu, cm, acc, 12) for _ in range(args.repeat))
+            c_us = (min(c_host_us(exe, args.fmu, cm, acc, Path(tmp)) for _ in range(args.repeat))
+                    if exe else float("nan"))
+
+            def cell(us: float) -> str:
+                return f"{us:6.1f} ({1e3 / us:4.1f})"
+
+            print(f"{cm:12s} {cell(sim_us):>14s} {cell(all_us):>15s} {cell(few_us):>14s} "
+                  f"{cell(c_us):>14s} {all_us / sim_us:14.2f} {c_us / sim_us:11.2f}")
     return 0
 
 

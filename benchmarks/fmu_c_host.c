@@ -1,0 +1,121 @@
+/* Timing host for benchmarks/bench_fmu.py: the SeatedHuman FMU driven from plain C, as a
+ * native tool (Simulink, CarMaker, a C master) drives it.
+ *
+ * usage: fmu_c_host <unzipped FMU dir> <contact model enum> <inputs.f64> <n steps> <h s>
+ *                   <vr contact_model> <vr in 1..6> <vr out>...
+ * <inputs.f64> holds n steps x 6 little-endian doubles (row k: inputs of step k). Each step
+ * is fmi2SetReal(6 inputs), fmi2DoStep(h), fmi2GetReal(all given outputs). Prints
+ * "us_per_step <value>" (wall clock of the loop only) and "checksum <sum of the last
+ * outputs>"; exit code 0 when every call returned fmi2OK.
+ */
+#define _POSIX_C_SOURCE 199309L
+#include <dlfcn.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <time.h>
+
+#include "fmi2_abi.h"
+
+static void logger(fmi2ComponentEnvironment env, fmi2String name, fmi2Status status,
+                   fmi2String category, fmi2String message, ...)
+{
+    (void)env;
+    (void)category;
+    if (status == fmi2OK) return;
+    va_list ap;
+    va_start(ap, message);
+    fprintf(stderr, "FMU %s (%d): ", name ? name : "", (int)status);
+    vfprintf(stderr, message, ap);
+    fprintf(stderr, "\n");
+    va_end(ap);
+}
+
+#define SYM(type, name)                                                                    \
+    type name = (type)dlsym(lib, #name);                                                   \
+    if (!name) {                                                                           \
+        fprintf(stderr, "missing %s\n", #name);                                            \
+        return 3;                                                                          \
+    }
+
+int main(int argc, char **argv)
+{
+    if (argc < 14) {
+        fprintf(stderr, "usage: fmu_c_host dir cm inputs.f64 nsteps h vr_cm vr_in*6 vr_out...\n");
+        return 1;
+    }
+    const char *dir = argv[1];
+    fmi2Integer cm = atoi(argv[2]);
+    long n = atol(argv[4]);
+    double h = atof(argv[5]);
+    fmi2ValueReference vr_cm = (fmi2ValueReference)atoi(argv[6]), vr_in[6];
+    for (int i = 0; i < 6; ++i) vr_in[i] = (fmi2ValueReference)atoi(argv[7 + i]);
+    size_t nout = (size_t)(argc - 13);
+    fmi2ValueReference *vr_out = malloc(nout * sizeof *vr_out);
+    double *y = malloc(nout * sizeof *y), *u = malloc((size_t)n * 6 * sizeof *u);
+    for (size_t i = 0; i < nout; ++i) vr_out[i] = (fmi2ValueReference)atoi(argv[13 + i]);
+    FILE *f = fopen(argv[3], "rb");
+    if (!f || fread(u, sizeof *u, (size_t)n * 6, f) != (size_t)n * 6) {
+        fprintf(stderr, "cannot read %ld x 6 doubles from %s\n", n, argv[3]);
+        return 1;
+    }
+    fclose(f);
+
+    char path[4096], uri[4200];
+    snprintf(path, sizeof path, "%s/binaries/linux64/SeatedHuman.so", dir);
+    snprintf(uri, sizeof uri, "file://%s/resources", dir);
+    void *lib = dlopen(path, RTLD_NOW | RTLD_LOCAL);
+    if (!lib) {
+        fprintf(stderr, "dlopen: %s\n", dlerror());
+        return 3;
+    }
+    typedef fmi2Component (*inst_t)(fmi2String, fmi2Type, fmi2String, fmi2String,
+                                    const fmi2CallbackFunctions *, fmi2Boolean, fmi2Boolean);
+    typedef fmi2Status (*setup_t)(fmi2Component, fmi2Boolean, fmi2Real, fmi2Real, fmi2Boolean,
+                                  fmi2Real);
+    typedef fmi2Status (*c_t)(fmi2Component);
+    typedef fmi2Status (*geti_t)(fmi2Component, const fmi2ValueReference[], size_t,
+                                 const fmi2Integer[]);
+    typedef fmi2Status (*getr_t)(fmi2Component, const fmi2ValueReference[], size_t, fmi2Real[]);
+    typedef fmi2Status (*setr_t)(fmi2Component, const fmi2ValueReference[], size_t,
+                                 const fmi2Real[]);
+    typedef fmi2Status (*step_t)(fmi2Component, fmi2Real, fmi2Real, fmi2Boolean);
+    typedef void (*free_t)(fmi2Component);
+    SYM(inst_t, fmi2Instantiate)
+    SYM(setup_t, fmi2SetupExperiment)
+    SYM(c_t, fmi2EnterInitializationMode)
+    SYM(c_t, fmi2ExitInitializationMode)
+    SYM(geti_t, fmi2SetInteger)
+    SYM(getr_t, fmi2GetReal)
+    SYM(setr_t, fmi2SetReal)
+    SYM(step_t, fmi2DoStep)
+    SYM(c_t, fmi2Terminate)
+    SYM(free_t, fmi2FreeInstance)
+
+    fmi2CallbackFunctions cb = {logger, calloc, free, NULL, NULL};
+    fmi2Component c = fmi2Instantiate("bench", fmi2CoSimulation, "", uri, &cb, fmi2False,
+                                      fmi2False);
+    if (!c) return 2;
+    int bad = fmi2SetupExperiment(c, fmi2False, 0.0, 0.0, fmi2False, 0.0) != fmi2OK;
+    bad |= fmi2EnterInitializationMode(c) != fmi2OK;
+    bad |= fmi2SetInteger(c, &vr_cm, 1, &cm) != fmi2OK;
+    bad |= fmi2ExitInitializationMode(c) != fmi2OK;
+    struct timespec t0, t1;
+    clock_gettime(CLOCK_MONOTONIC, &t0);
+    for (long k = 0; k < n && !bad; ++k) {
+        bad |= fmi2SetReal(c, vr_in, 6, u + 6 * k) != fmi2OK;
+        bad |= fmi2DoStep(c, k * h, h, fmi2True) != fmi2OK;
+        bad |= fmi2GetReal(c, vr_out, nout, y) != fmi2OK;
+    }
+    clock_gettime(CLOCK_MONOTONIC, &t1);
+    double us = ((t1.tv_sec - t0.tv_sec) * 1e9 + (t1.tv_nsec - t0.tv_nsec)) / 1e3 / (double)n;
+    double sum = 0.0;
+    for (size_t i = 0; i < nout; ++i) sum += y[i];
+    printf("us_per_step %.3f\nchecksum %.17g\n", us, sum);
+    fmi2Terminate(c);
+    fmi2FreeInstance(c);
+    free(vr_out);
+    free(y);
+    free(u);
+    return bad ? 3 : 0;
+}
