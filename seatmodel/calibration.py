@@ -90,13 +90,35 @@ POSTURAL_BOUNDS = (
     Bound("neural_lag_s", 0.02, 0.12),
 )
 
-def parameter_bounds(contact_model: str, frf: bool = False) -> tuple[Bound, ...]:
+BODY_PARAMETERS = ("spine_k", "spine_zeta", "viscera_k", "viscera_zeta")
+"""The occupant's own compliance (not the seat's): one human, whatever the contact model."""
+
+
+def parameter_bounds(contact_model: str, frf: bool = False,
+                     fixed: Sequence[str] = ()) -> tuple[Bound, ...]:
+    """The searched parameters of a contact model (``fixed`` ones left out)."""
     bounds = list(VERTICAL_BOUNDS)
     if contact_model == "FE":
         bounds = [b for b in bounds if not b.name.startswith("cushion_backrest")] + [FOAM_BOUND]
     if frf:
         bounds += list(POSTURAL_BOUNDS)
-    return tuple(bounds)
+    return tuple(b for b in bounds if b.name not in fixed)
+
+
+def shipped_body_parameters(contact_model: str) -> tuple[tuple[str, float], ...]:
+    """The body parameters (:data:`BODY_PARAMETERS`) of a contact model's shipped
+    calibration, for ``Problem.fixed``: calibrate the seat of one contact model with the
+    human found with another (the seed paper fitted its EHM with ``MB_shear`` and kept it
+    for the other contact models)."""
+    from importlib import resources  # noqa: PLC0415
+
+    path = resources.files("seatmodel").joinpath("data", "calibrated", f"{contact_model}.json")
+    try:
+        values = json.loads(path.read_text())["parameters"]
+    except (FileNotFoundError, OSError, KeyError) as exc:
+        raise ValueError(f"no shipped calibration of {contact_model} to take the body "
+                         f"parameters from ({path})") from exc
+    return tuple((name, float(values[name])) for name in BODY_PARAMETERS)
 
 
 @dataclass(frozen=True)
@@ -110,9 +132,16 @@ class Problem:
     seed: int = 0
     targets_path: str | None = None
     frf_path: str | None = None
+    fixed: tuple[tuple[str, float], ...] = ()
+    """Parameters held at these values, not searched (e.g. :func:`shipped_body_parameters`)."""
 
     def bounds(self) -> tuple[Bound, ...]:
-        return parameter_bounds(self.contact_model, self.frf_path is not None)
+        return parameter_bounds(self.contact_model, self.frf_path is not None,
+                                tuple(name for name, _ in self.fixed))
+
+    def values(self, searched: Mapping[str, float]) -> dict[str, float]:
+        """All calibrated parameters: the fixed ones and ``searched``."""
+        return {**dict(self.fixed), **searched}
 
 
 def _lab(problem: Problem, tuning: ModelTuning, axis: str):
@@ -151,7 +180,7 @@ def at_rest_acceleration(problem: Problem, tuning: ModelTuning, duration_s: floa
 def evaluate(problem: Problem, values: Mapping[str, float]) -> dict:
     """Run the model with ``values``; return measures, per-target distances and objective."""
     base = model_tuning(problem.posture, problem.contact_model, problem.backrest_support)
-    tuning = apply_parameters(base, values)
+    tuning = apply_parameters(base, problem.values(values))
     targets = [t for t in load_targets(problem.targets_path) if t.numeric]
     try:
         run = _lab(problem, tuning, "z")
@@ -242,6 +271,7 @@ def calibrate(problem: Problem, out_dir: str | Path, *, maxiter: int = 12, popsi
         bar.close()
     values = {b.name: b.from_unit(u) for b, u in zip(bounds, best_unit)}
     result = evaluate(problem, values)
+    values = problem.values(values)
     base = model_tuning(problem.posture, problem.contact_model, problem.backrest_support)
     tuning = apply_parameters(base, values)
     wall = time.perf_counter() - t0
@@ -272,7 +302,9 @@ def install_result(report: Mapping, package_data_dir: str | Path | None = None) 
     data = {"parameters": report["parameters"],
             "source": f"calibrated with seatmodel calibrate (seed {report['seed']}, "
                       f"{report['maxiter']} generations) at {p['posture']} / backrest "
-                      f"{p['backrest_support']}, {p['duration_s']:g} s vertical runs",
+                      f"{p['backrest_support']}, {p['duration_s']:g} s vertical runs"
+                      + (f"; held, not fitted: {', '.join(n for n, _ in p['fixed'])}"
+                         if p.get("fixed") else ""),
             "calibration": {k: report[k] for k in ("objective", "measures", "seed", "maxiter",
                                                    "popsize", "wall_s", "problem")}}
     path.write_text(json.dumps(data, indent=1, default=float))
@@ -281,4 +313,6 @@ def install_result(report: Mapping, package_data_dir: str | Path | None = None) 
 
 def _problem_dict(problem: Problem) -> dict:
     from dataclasses import asdict
-    return asdict(problem)
+    d = asdict(problem)
+    d["fixed"] = [list(item) for item in problem.fixed]  # as JSON gives it back
+    return d

@@ -146,15 +146,19 @@ def cmd_validate(args) -> int:
 
 
 def cmd_calibrate(args) -> int:
-    from seatmodel.calibration import Problem, calibrate, install_result
+    from seatmodel.calibration import (Problem, calibrate, install_result,
+                                       shipped_body_parameters)
     from seatmodel.plotting import _new_figure, _save
 
     out = args.out
     lines = ["# Calibration", ""]
     for cm in args.contact_models:
+        fixed = (shipped_body_parameters(args.body_from)
+                 if args.body_from and args.body_from != cm else ())
         problem = Problem(cm, args.posture, args.backrest_support, duration_s=args.duration,
                           seed=0, targets_path=str(args.targets) if args.targets else None,
-                          frf_path=str(args.frf_targets) if args.frf_targets else None)
+                          frf_path=str(args.frf_targets) if args.frf_targets else None,
+                          fixed=fixed)
         report = calibrate(problem, out / cm, maxiter=args.maxiter, popsize=args.popsize,
                            seed=args.seed, workers=args.workers, resume=not args.no_resume,
                            progress=not args.no_progress)
@@ -268,6 +272,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--targets", type=Path, default=None, help="targets CSV (default: shipped)")
     p.add_argument("--frf-targets", type=Path, default=None,
                    help="measured FRFs to fit too (format: seatmodel/data/frf_targets_example.csv)")
+    p.add_argument("--body-from", default=None, choices=["MB_friction", "MB_shear", "FE"],
+                   help="hold the body parameters (spine, viscera) at this contact model's "
+                        "shipped calibration and fit only the seat (one human for all "
+                        "contact models, as in the seed paper)")
     p.add_argument("--no-resume", action="store_true", help="ignore an existing checkpoint")
     p.add_argument("--install", action="store_true",
                    help="write the result into the package as the shipped default")

@@ -3,11 +3,12 @@
 from __future__ import annotations
 
 import json
+from importlib import resources
 
 import pytest
 
-from seatmodel.calibration import (Problem, apply_parameters, calibrate, parameter_bounds,
-                                   VERTICAL_BOUNDS)
+from seatmodel.calibration import (BODY_PARAMETERS, Problem, apply_parameters, calibrate,
+                                   parameter_bounds, shipped_body_parameters, VERTICAL_BOUNDS)
 from seatmodel.control import model_tuning
 
 
@@ -31,6 +32,20 @@ def test_bounds_per_model():
         assert b.from_unit(b.to_unit(0.5 * (b.low + b.high))) == pytest.approx(0.5 * (b.low + b.high))
         assert b.from_unit(-1.0) == pytest.approx(b.low, rel=1e-12)
         assert b.from_unit(2.0) == pytest.approx(b.high, rel=1e-12)
+
+
+def test_body_from_another_model_is_held_not_searched():
+    fixed = shipped_body_parameters("MB_shear")
+    shipped = json.loads(resources.files("seatmodel").joinpath(
+        "data", "calibrated", "MB_shear.json").read_text())["parameters"]
+    assert dict(fixed) == {n: shipped[n] for n in BODY_PARAMETERS}
+    problem = Problem("MB_friction", fixed=fixed)
+    searched = {b.name for b in problem.bounds()}
+    assert searched.isdisjoint(BODY_PARAMETERS) and "cushion_pan_k" in searched
+    values = problem.values({"cushion_pan_k": 5e4})
+    assert values["spine_k"] == shipped["spine_k"] and values["cushion_pan_k"] == 5e4
+    with pytest.raises(ValueError, match="no shipped calibration of FE_x"):
+        shipped_body_parameters("FE_x")
 
 
 @pytest.mark.slow

@@ -32,6 +32,7 @@ the methods below, which behave as without it. ``SEATMODEL_FMU_NATIVE=0`` turns 
 
 from __future__ import annotations
 
+import ctypes
 import json
 import math
 import os
@@ -441,8 +442,6 @@ class ModelSlave(Fmi2Slave):
                                    out_pos=self._out_pos, inputs=self._inputs,
                                    input_min=self._in_min, input_max=self._in_max,
                                    out=self._out_buf, out_valid=self._out_valid)
-                import ctypes  # noqa: PLC0415
-
                 shared = (self._in_pos, self._out_pos, self._inputs, self._in_min,
                           self._in_max, self._out_buf, self._out_valid)
                 self._kernel = (key, ctypes.addressof(spec), (spec, program, keep, shared))
