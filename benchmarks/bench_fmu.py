@@ -4,8 +4,9 @@ against seatmodel.simulate for the same run.
     python benchmarks/bench_fmu.py [--fmu build/fmu/SeatedHuman.fmu] [--seconds 35]
 
 The FMU loop is what a co-simulation master does each step: setReal of the six seat inputs,
-doStep(1 ms), getReal of all outputs (and, separately, of 12 outputs). It runs twice: in
-fmpy's ``FMU2Slave`` (Python master) and in ``benchmarks/fmu_c_host.c`` (a plain C master,
+doStep(1 ms), getReal of all outputs (and, separately, of 12 outputs). It runs in fmpy's
+``FMU2Slave`` (Python master: its convenience methods, and its raw ``fmi2*`` functions with
+arrays built once) and in ``benchmarks/fmu_c_host.c`` (a plain C master,
 as a native tool would drive it; compiled here with gcc, skipped without it). The baseline
 is ``seatmodel.simulate`` of the same input in the same run. Printed: microseconds per step,
 ratio, and real-time factors (35 s: the seed paper's case). Minimum of ``--repeat`` runs.
@@ -92,6 +93,48 @@ def c_host_us(exe: Path, path: str, contact_model: str, acc: np.ndarray,
     return float(res.stdout.split("us_per_step")[1].split()[0])
 
 
+def fmu_raw_loop_us(path: str, contact_model: str, acc: np.ndarray) -> float:
+    """The same loop through FMU2Slave's raw ``fmi2*`` functions with value-reference and
+    value arrays built once (what a master that cares about speed does; the convenience
+    methods build ctypes arrays on every call)."""
+    import ctypes  # noqa: PLC0415
+
+    from fmpy.fmi2 import fmi2Real, fmi2ValueReference  # noqa: PLC0415
+
+    md = read_model_description(path)
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    outs = [v.valueReference for v in md.modelVariables if v.causality == "output"]
+    d = extract(path)
+    fmu = FMU2Slave(guid=md.guid, unzipDirectory=d, modelIdentifier="SeatedHuman",
+                    instanceName="bench-raw")
+    try:
+        fmu.instantiate()
+        fmu.setupExperiment(startTime=0.0)
+        fmu.enterInitializationMode()
+        fmu.setInteger([vr["contact_model"]], [enum_value("ContactModel", contact_model)])
+        fmu.exitInitializationMode()
+        vr_in = (fmi2ValueReference * 6)(*(vr[n] for n in INPUT_NAMES))
+        vr_out = (fmi2ValueReference * len(outs))(*outs)
+        u = np.ascontiguousarray(acc, dtype=np.float64)
+        y = (fmi2Real * len(outs))()
+        rows = [ctypes.cast(u.ctypes.data + k * u.strides[0], ctypes.POINTER(fmi2Real))
+                for k in range(len(u) - 1)]
+        set_real, do_step, get_real, c = fmu.fmi2SetReal, fmu.fmi2DoStep, fmu.fmi2GetReal, \
+            fmu.component
+        n_out = len(outs)
+        t0 = time.perf_counter()
+        for k, row in enumerate(rows):
+            set_real(c, vr_in, 6, row)
+            do_step(c, k * 1e-3, 1e-3, 1)
+            get_real(c, vr_out, n_out, y)
+        us = (time.perf_counter() - t0) / len(rows) * 1e6
+        fmu.terminate()
+    finally:
+        fmu.freeInstance()
+        shutil.rmtree(d, ignore_errors=True)
+    return us
+
+
 def simulate_us(contact_model: str, t: np.ndarray, acc: np.ndarray) -> float:
     n_short = 2001
     t0 = time.perf_counter()
@@ -115,13 +158,15 @@ def main(argv: list[str] | None = None) -> int:
     print(f"{args.seconds:g} s at 1 ms communication steps; minimum of {args.repeat} runs; "
           "us per step (real-time factor)")
     print(f"{'model':12s} {'simulate':>14s} {'fmpy, all out':>15s} {'fmpy, 12 out':>14s} "
-          f"{'C host, all':>14s} {'fmpy/simulate':>14s} {'C/simulate':>11s}")
+          f"{'fmpy raw, all':>14s} {'C host, all':>14s} {'fmpy/simulate':>14s} "
+          f"{'C/simulate':>11s}")
     with tempfile.TemporaryDirectory() as tmp:
         exe = compile_c_host(Path(tmp))
         for cm in args.models:
             sim_us = min(simulate_us(cm, t, acc) for _ in range(args.repeat))
             all_us = min(fmu_loop_us(args.fmu, cm, acc, None) for _ in range(args.repeat))
             few_us = min(fmu_loop_us(args.fmu, cm, acc, 12) for _ in range(args.repeat))
+            raw_us = min(fmu_raw_loop_us(args.fmu, cm, acc) for _ in range(args.repeat))
             c_us = (min(c_host_us(exe, args.fmu, cm, acc, Path(tmp)) for _ in range(args.repeat))
                     if exe else float("nan"))
 
@@ -129,7 +174,8 @@ def main(argv: list[str] | None = None) -> int:
                 return f"{us:6.1f} ({1e3 / us:4.1f})"
 
             print(f"{cm:12s} {cell(sim_us):>14s} {cell(all_us):>15s} {cell(few_us):>14s} "
-                  f"{cell(c_us):>14s} {all_us / sim_us:14.2f} {c_us / sim_us:11.2f}")
+                  f"{cell(raw_us):>14s} {cell(c_us):>14s} {all_us / sim_us:14.2f} "
+                  f"{c_us / sim_us:11.2f}")
     return 0
 
 
