@@ -31,6 +31,7 @@ import json
 import math
 from dataclasses import asdict, dataclass, field, replace
 from importlib import resources
+from pathlib import Path
 from typing import Mapping
 
 #: Joint groups: group -> joint names (hinges carry a PID, slides only stiffness/damping).
@@ -198,7 +199,8 @@ def calibrated_file_names(contact_model: str, posture: str, backrest_support: st
     return [f"{contact_model}_{posture}_{backrest_support}.json", f"{contact_model}.json"]
 
 
-def model_tuning(posture: str, contact_model: str, backrest_support: str) -> ModelTuning:
+def model_tuning(posture: str, contact_model: str, backrest_support: str,
+                 data_dir: str | Path | None = None) -> ModelTuning:
     """The shipped tuning of a configuration.
 
     Files in ``seatmodel/data/calibrated/`` (written by ``seatmodel calibrate --install``):
@@ -206,8 +208,15 @@ def model_tuning(posture: str, contact_model: str, backrest_support: str) -> Mod
     ``<model>.json`` holds calibrated body and seat compliance parameters (cushions, spine,
     viscera, foam: physical properties that do not change with posture), applied on top of
     each posture's own postural-control values. Without a file: the starting values.
+    ``data_dir`` reads them from another copy of that folder (the FMU's own resources).
+    Raises ``FileNotFoundError`` when the folder itself is missing (never silently the
+    uncalibrated model).
     """
-    folder = resources.files("seatmodel").joinpath("data", "calibrated")
+    folder = (Path(data_dir) if data_dir is not None
+              else resources.files("seatmodel").joinpath("data", "calibrated"))
+    if not folder.is_dir():
+        raise FileNotFoundError(f"the calibrated parameter folder {folder} does not exist "
+                                "(was the seatmodel package or FMU directory deleted?)")
     base = ModelTuning(control=_starting_values(posture))
     for name in calibrated_file_names(contact_model, posture, backrest_support):
         try:

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Mapping
 
 import mujoco
@@ -26,7 +27,7 @@ import numpy as np
 from mujoco import rollout
 
 from .config import ModelConfig, model_config
-from .control import ModelTuning
+from .control import ModelTuning, model_tuning
 from .errors import SimulationError
 from .interface import (G_STANDARD, INPUT_LIMIT, INPUT_NAMES, OUTPUT_NAMES, SEGMENTS_ALL,
                         SEGMENTS_ROT)
@@ -430,9 +431,18 @@ class Simulator:
 
 
 def make_model(parameters: Mapping[str, object], resources_dir: str | None = None) -> Simulator:
-    """FMU factory: a settled :class:`Simulator` for FMU-named ``parameters``
-    (``resources_dir`` is accepted for the FMU protocol; the model is generated in code)."""
-    return Simulator(parameters)
+    """FMU factory: a settled :class:`Simulator` for FMU-named ``parameters``, with the
+    calibrated parameters of the FMU's own copy of the package (``resources_dir``): the
+    copy a process imported first may belong to an FMU directory that is gone (fmpy deletes
+    what it extracted after each ``simulate_fmu``)."""
+    config = model_config(parameters)
+    tuning = None
+    if resources_dir:
+        data = Path(resources_dir) / "seatmodel" / "data" / "calibrated"
+        if data.is_dir():
+            tuning = model_tuning(config.posture, config.contact_model,
+                                  config.backrest_support, data_dir=data)
+    return Simulator(config=config, tuning=tuning)
 
 
 class Result:

@@ -28,6 +28,7 @@ out or gets wrong for native hosts:
 
 from __future__ import annotations
 
+import ast
 import datetime
 import hashlib
 import importlib.metadata
@@ -89,6 +90,49 @@ def _python_build_info() -> tuple[str, Path]:
 NATIVE_SOURCES: tuple[str, ...] = ("fmu_loader.c", "fmu_bridge.c", "fmu_kernel.c")
 """C files of the FMU binary (in ``fmu_src/native``; headers ``fmu_loader.h``, ``pyapi.h``,
 ``fmi2_abi.h``, ``fmu_kernel.h``)."""
+
+
+ADOPT_PREAMBLE = '''
+# Added by seatmodel.fmu.builder. A process imports each package once, from the first FMU
+# that brings it. When that FMU's directory is gone (hosts such as fmpy delete what they
+# extracted once a simulation ends), the package's submodules not imported yet are taken
+# from this FMU's own copy in resources/. Standard library only.
+def _adopt_package_copies():
+    import sys
+    from pathlib import Path
+
+    here = Path(__file__).resolve().parent
+    for name, module in list(sys.modules.items()):
+        paths, origin = getattr(module, "__path__", None), getattr(module, "__file__", None)
+        if paths is None or not origin or Path(origin).exists():
+            continue
+        copy = here.joinpath(*name.split("."))
+        if copy.is_dir() and str(copy) not in list(paths):
+            paths.append(str(copy))
+
+
+_adopt_package_copies()
+del _adopt_package_copies
+'''
+"""Inserted into every slave module after its docstring and ``__future__`` imports."""
+
+
+def with_adopt_preamble(source: str) -> str:
+    """``source`` of a slave script with :data:`ADOPT_PREAMBLE` before its first statement
+    (after a module docstring and ``from __future__`` imports)."""
+    body = ast.parse(source).body
+    i = 0
+    if body and isinstance(body[0], ast.Expr) and isinstance(body[0].value, ast.Constant) \
+            and isinstance(body[0].value.value, str):
+        i = 1
+    while i < len(body) and isinstance(body[i], ast.ImportFrom) and body[i].module == "__future__":
+        i += 1
+    lines = source.splitlines(keepends=True)
+    if i == len(body):
+        return source.rstrip("\n") + "\n\n" + ADOPT_PREAMBLE
+    node = body[i]
+    first = min([node.lineno] + [d.lineno for d in getattr(node, "decorator_list", [])])
+    return "".join(lines[:first - 1]) + ADOPT_PREAMBLE + "\n\n" + "".join(lines[first - 1:])
 
 
 def compile_loader(out_file: Path, *, cc: str = "gcc") -> Path:
@@ -201,6 +245,7 @@ def build_fmu(
     probe = write_model_description(variables, enumerations, units, guid="{}",
                                     generation_date=_EPOCH, **md_args)
     h.update(probe.encode())
+    h.update(ADOPT_PREAMBLE.encode())
     h.update(python.encode())
     digest = h.hexdigest()
     guid = "{" + str(uuid.UUID(digest[:32])) + "}"
@@ -213,7 +258,7 @@ def build_fmu(
         tmp = Path(tmp)
         script = tmp / "src" / f"{module_name}.py"
         script.parent.mkdir()
-        shutil.copy2(slave_script, script)
+        script.write_text(with_adopt_preamble(slave_script.read_text()))
         raw = tmp / "raw.fmu"
         old_path = list(sys.path)
         try:

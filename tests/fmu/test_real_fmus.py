@@ -72,6 +72,28 @@ def test_two_different_fmus_in_one_process_do_not_collide(human_dir, vehicle_dir
     assert np.ptp(solo_vehicle[:, 0]) > 0
 
 
+def test_fmpy_runs_in_one_process_use_each_fmus_own_files(built, tmp_path):
+    """fmpy deletes each extraction after simulate_fmu; later runs in the process must still
+    get the calibrated model (not silently the starting values) and their submodules."""
+    from seatmodel.interface import OUTPUT_NAMES
+    from seatmodel.simulator import simulate
+
+    out = tmp_path / "twice.npy"
+    res = subprocess.run([sys.executable, str(Path(__file__).with_name("simulate_twice.py")),
+                          str(built / "SeatedHuman.fmu"), str(built / "VehicleRide.fmu"),
+                          str(out)], capture_output=True, text=True, timeout=600,
+                         cwd=tmp_path)
+    assert res.returncode == 0, res.stdout + res.stderr
+    first, second = np.load(out)
+    t = np.arange(0, 1.0005, 0.001)
+    acc = np.zeros((t.size, 6))
+    acc[:, 2] = np.sin(2 * np.pi * 4.0 * t)
+    ref = simulate(t, acc, "MB_shear")["head.a_z"]  # this process: the repository's package
+    assert "head.a_z" in OUTPUT_NAMES
+    np.testing.assert_array_equal(first, second)
+    np.testing.assert_allclose(first, ref[:first.size], rtol=0, atol=1e-9)
+
+
 def _live_slaves(unzip_dir: Path) -> int:
     """Python slave objects of this FMU's class alive in this process."""
     module = (unzip_dir / "resources" / "slavemodule.txt").read_text().strip()
