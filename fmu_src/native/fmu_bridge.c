@@ -43,6 +43,10 @@
  * mutable state (style rule; no cache or global found in it), so instances share no data
  * through it. FMUs built from different seatmodel versions must not be loaded into one
  * process; ModelSlave logs (fmi2OK, debug logging) which seatmodel an instance uses.
+ * When the directory a package was first imported from is gone (fmpy deletes each
+ * extraction after simulate_fmu), the slave module's preamble (seatmodel.fmu.builder.
+ * ADOPT_PREAMBLE) lets its missing submodules come from this FMU's copy, and the model
+ * reads its data files from this FMU's resources.
  *
  * References: every PyObject* stored in a struct below is a strong (owned) reference
  * released exactly once; lists built for a call own their items (PyList_SET_ITEM steals
