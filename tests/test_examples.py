@@ -29,6 +29,14 @@ def test_fmu2slave_loop(project_fmus):
     assert 0.8 < gain < 1.5
 
 
+def test_fmu2slave_fast_loop_gives_the_same_numbers(project_fmus):
+    example = _load("fmu2slave_loop")
+    slow = np.array(example.loop(project_fmus["occupant"], duration=0.5))
+    fast = np.array(example.fast_loop(project_fmus["occupant"], duration=0.5))
+    np.testing.assert_array_equal(fast[:, :3], slow)
+    assert np.std(fast[:, 3]) > 0.05  # trunk.a_z moves too
+
+
 def test_run_fmu_fmpy(project_fmus, tmp_path):
     res = _load("run_fmu_fmpy").run(project_fmus["occupant"], duration=2.0, show_plot=False,
                                     plot_path=tmp_path / "p.png")
