@@ -16,48 +16,57 @@ Not a test: no bound is asserted.
 from __future__ import annotations
 
 import argparse
+import ctypes
 import shutil
 import subprocess
 import tempfile
 import time
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
 from fmpy import extract, read_model_description
-from fmpy.fmi2 import FMU2Slave
+from fmpy.fmi2 import FMU2Slave, fmi2Real, fmi2ValueReference
 
 from seatmodel.excitation import lab_input, random_noise
 from seatmodel.interface import INPUT_NAMES, enum_value
 from seatmodel.simulator import simulate
 
 
-def fmu_loop_us(path: str, contact_model: str, acc: np.ndarray, n_outputs: int | None) -> float:
+@contextmanager
+def started(path: str, contact_model: str, name: str):
+    """An initialised FMU2Slave of ``path`` and its value references (name -> vr, outputs),
+    freed and its extraction removed afterwards."""
     md = read_model_description(path)
     vr = {v.name: v.valueReference for v in md.modelVariables}
     outs = [v.valueReference for v in md.modelVariables if v.causality == "output"]
-    outs = outs if n_outputs is None else outs[:n_outputs]
-    ins = [vr[n] for n in INPUT_NAMES]
     d = extract(path)
     fmu = FMU2Slave(guid=md.guid, unzipDirectory=d, modelIdentifier="SeatedHuman",
-                    instanceName="bench")
+                    instanceName=name)
     try:
         fmu.instantiate()
         fmu.setupExperiment(startTime=0.0)
         fmu.enterInitializationMode()
         fmu.setInteger([vr["contact_model"]], [enum_value("ContactModel", contact_model)])
         fmu.exitInitializationMode()
+        yield fmu, vr, outs
+        fmu.terminate()
+    finally:
+        fmu.freeInstance()
+        shutil.rmtree(d, ignore_errors=True)
+
+
+def fmu_loop_us(path: str, contact_model: str, acc: np.ndarray, n_outputs: int | None) -> float:
+    with started(path, contact_model, "bench") as (fmu, vr, outs):
+        outs = outs if n_outputs is None else outs[:n_outputs]
+        ins = [vr[n] for n in INPUT_NAMES]
         rows = acc.tolist()
         t0 = time.perf_counter()
         for k in range(len(rows) - 1):
             fmu.setReal(ins, rows[k])
             fmu.doStep(k * 1e-3, 1e-3)
             fmu.getReal(outs)
-        us = (time.perf_counter() - t0) / (len(rows) - 1) * 1e6
-        fmu.terminate()
-    finally:
-        fmu.freeInstance()
-        shutil.rmtree(d, ignore_errors=True)
-    return us
+        return (time.perf_counter() - t0) / (len(rows) - 1) * 1e6
 
 
 HERE = Path(__file__).resolve().parent
@@ -97,42 +106,21 @@ def fmu_raw_loop_us(path: str, contact_model: str, acc: np.ndarray) -> float:
     """The same loop through FMU2Slave's raw ``fmi2*`` functions with value-reference and
     value arrays built once (what a master that cares about speed does; the convenience
     methods build ctypes arrays on every call)."""
-    import ctypes  # noqa: PLC0415
-
-    from fmpy.fmi2 import fmi2Real, fmi2ValueReference  # noqa: PLC0415
-
-    md = read_model_description(path)
-    vr = {v.name: v.valueReference for v in md.modelVariables}
-    outs = [v.valueReference for v in md.modelVariables if v.causality == "output"]
-    d = extract(path)
-    fmu = FMU2Slave(guid=md.guid, unzipDirectory=d, modelIdentifier="SeatedHuman",
-                    instanceName="bench-raw")
-    try:
-        fmu.instantiate()
-        fmu.setupExperiment(startTime=0.0)
-        fmu.enterInitializationMode()
-        fmu.setInteger([vr["contact_model"]], [enum_value("ContactModel", contact_model)])
-        fmu.exitInitializationMode()
+    with started(path, contact_model, "bench-raw") as (fmu, vr, outs):
         vr_in = (fmi2ValueReference * 6)(*(vr[n] for n in INPUT_NAMES))
         vr_out = (fmi2ValueReference * len(outs))(*outs)
         u = np.ascontiguousarray(acc, dtype=np.float64)
         y = (fmi2Real * len(outs))()
         rows = [ctypes.cast(u.ctypes.data + k * u.strides[0], ctypes.POINTER(fmi2Real))
                 for k in range(len(u) - 1)]
-        set_real, do_step, get_real, c = fmu.fmi2SetReal, fmu.fmi2DoStep, fmu.fmi2GetReal, \
-            fmu.component
-        n_out = len(outs)
+        set_real, do_step, get_real = fmu.fmi2SetReal, fmu.fmi2DoStep, fmu.fmi2GetReal
+        c, n_out = fmu.component, len(outs)
         t0 = time.perf_counter()
         for k, row in enumerate(rows):
             set_real(c, vr_in, 6, row)
             do_step(c, k * 1e-3, 1e-3, 1)
             get_real(c, vr_out, n_out, y)
-        us = (time.perf_counter() - t0) / len(rows) * 1e6
-        fmu.terminate()
-    finally:
-        fmu.freeInstance()
-        shutil.rmtree(d, ignore_errors=True)
-    return us
+        return (time.perf_counter() - t0) / len(rows) * 1e6
 
 
 def simulate_us(contact_model: str, t: np.ndarray, acc: np.ndarray) -> float:

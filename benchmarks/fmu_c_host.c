@@ -4,18 +4,17 @@
  * usage: fmu_c_host <unzipped FMU dir> <contact model enum> <inputs.f64> <n steps> <h s>
  *                   <vr contact_model> <vr in 1..6> <vr out>...
  * <inputs.f64> holds n steps x 6 little-endian doubles (row k: inputs of step k). Each step
- * is fmi2SetReal(6 inputs), fmi2DoStep(h), fmi2GetReal(all given outputs). Prints
+ * is fmi.fmi2SetReal(6 inputs), fmi.fmi2DoStep(h), fmi.fmi2GetReal(all given outputs). Prints
  * "us_per_step <value>" (wall clock of the loop only) and "checksum <sum of the last
  * outputs>"; exit code 0 when every call returned fmi2OK.
  */
 #define _POSIX_C_SOURCE 199309L
-#include <dlfcn.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <time.h>
 
-#include "fmi2_abi.h"
+#include "fmi2_host.h"
 
 static void logger(fmi2ComponentEnvironment env, fmi2String name, fmi2Status status,
                    fmi2String category, fmi2String message, ...)
@@ -30,13 +29,6 @@ static void logger(fmi2ComponentEnvironment env, fmi2String name, fmi2Status sta
     fprintf(stderr, "\n");
     va_end(ap);
 }
-
-#define SYM(type, name)                                                                    \
-    type name = (type)dlsym(lib, #name);                                                   \
-    if (!name) {                                                                           \
-        fprintf(stderr, "missing %s\n", #name);                                            \
-        return 3;                                                                          \
-    }
 
 int main(int argc, char **argv)
 {
@@ -61,59 +53,31 @@ int main(int argc, char **argv)
     }
     fclose(f);
 
-    char path[4096], uri[4200];
-    snprintf(path, sizeof path, "%s/binaries/linux64/SeatedHuman.so", dir);
-    snprintf(uri, sizeof uri, "file://%s/resources", dir);
-    void *lib = dlopen(path, RTLD_NOW | RTLD_LOCAL);
-    if (!lib) {
-        fprintf(stderr, "dlopen: %s\n", dlerror());
-        return 3;
-    }
-    typedef fmi2Component (*inst_t)(fmi2String, fmi2Type, fmi2String, fmi2String,
-                                    const fmi2CallbackFunctions *, fmi2Boolean, fmi2Boolean);
-    typedef fmi2Status (*setup_t)(fmi2Component, fmi2Boolean, fmi2Real, fmi2Real, fmi2Boolean,
-                                  fmi2Real);
-    typedef fmi2Status (*c_t)(fmi2Component);
-    typedef fmi2Status (*geti_t)(fmi2Component, const fmi2ValueReference[], size_t,
-                                 const fmi2Integer[]);
-    typedef fmi2Status (*getr_t)(fmi2Component, const fmi2ValueReference[], size_t, fmi2Real[]);
-    typedef fmi2Status (*setr_t)(fmi2Component, const fmi2ValueReference[], size_t,
-                                 const fmi2Real[]);
-    typedef fmi2Status (*step_t)(fmi2Component, fmi2Real, fmi2Real, fmi2Boolean);
-    typedef void (*free_t)(fmi2Component);
-    SYM(inst_t, fmi2Instantiate)
-    SYM(setup_t, fmi2SetupExperiment)
-    SYM(c_t, fmi2EnterInitializationMode)
-    SYM(c_t, fmi2ExitInitializationMode)
-    SYM(geti_t, fmi2SetInteger)
-    SYM(getr_t, fmi2GetReal)
-    SYM(setr_t, fmi2SetReal)
-    SYM(step_t, fmi2DoStep)
-    SYM(c_t, fmi2Terminate)
-    SYM(free_t, fmi2FreeInstance)
-
+    char uri[4200];
+    Fmi2Host fmi;
+    if (!fmi2_host_load(&fmi, dir, "SeatedHuman", uri, sizeof uri)) return 3;
     fmi2CallbackFunctions cb = {logger, calloc, free, NULL, NULL};
-    fmi2Component c = fmi2Instantiate("bench", fmi2CoSimulation, "", uri, &cb, fmi2False,
+    fmi2Component c = fmi.fmi2Instantiate("bench", fmi2CoSimulation, "", uri, &cb, fmi2False,
                                       fmi2False);
     if (!c) return 2;
-    int bad = fmi2SetupExperiment(c, fmi2False, 0.0, 0.0, fmi2False, 0.0) != fmi2OK;
-    bad |= fmi2EnterInitializationMode(c) != fmi2OK;
-    bad |= fmi2SetInteger(c, &vr_cm, 1, &cm) != fmi2OK;
-    bad |= fmi2ExitInitializationMode(c) != fmi2OK;
+    int bad = fmi.fmi2SetupExperiment(c, fmi2False, 0.0, 0.0, fmi2False, 0.0) != fmi2OK;
+    bad |= fmi.fmi2EnterInitializationMode(c) != fmi2OK;
+    bad |= fmi.fmi2SetInteger(c, &vr_cm, 1, &cm) != fmi2OK;
+    bad |= fmi.fmi2ExitInitializationMode(c) != fmi2OK;
     struct timespec t0, t1;
     clock_gettime(CLOCK_MONOTONIC, &t0);
     for (long k = 0; k < n && !bad; ++k) {
-        bad |= fmi2SetReal(c, vr_in, 6, u + 6 * k) != fmi2OK;
-        bad |= fmi2DoStep(c, k * h, h, fmi2True) != fmi2OK;
-        bad |= fmi2GetReal(c, vr_out, nout, y) != fmi2OK;
+        bad |= fmi.fmi2SetReal(c, vr_in, 6, u + 6 * k) != fmi2OK;
+        bad |= fmi.fmi2DoStep(c, k * h, h, fmi2True) != fmi2OK;
+        bad |= fmi.fmi2GetReal(c, vr_out, nout, y) != fmi2OK;
     }
     clock_gettime(CLOCK_MONOTONIC, &t1);
     double us = ((t1.tv_sec - t0.tv_sec) * 1e9 + (t1.tv_nsec - t0.tv_nsec)) / 1e3 / (double)n;
     double sum = 0.0;
     for (size_t i = 0; i < nout; ++i) sum += y[i];
     printf("us_per_step %.3f\nchecksum %.17g\n", us, sum);
-    fmi2Terminate(c);
-    fmi2FreeInstance(c);
+    fmi.fmi2Terminate(c);
+    fmi.fmi2FreeInstance(c);
     free(vr_out);
     free(y);
     free(u);

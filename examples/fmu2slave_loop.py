@@ -13,21 +13,21 @@ from __future__ import annotations
 import argparse
 import math
 import shutil
+from contextlib import contextmanager
 from pathlib import Path
 
 from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave, fmi2Real, fmi2ValueReference
 
 
-def loop(fmu: str | Path = "build/fmu/SeatedHuman.fmu", *, duration: float = 2.0,
-         step: float = 1e-3, contact_model: int = 2) -> list[tuple[float, float, float]]:
-    """Drive a 2 Hz vertical sine (0.5 m/s2) into the seat; return (t, seat.a_z, head.a_z)."""
+@contextmanager
+def occupant(fmu: str | Path, contact_model: int = 2):
+    """An initialised SeatedHuman FMU2Slave (80 kg) and its value references by name."""
     md = read_model_description(str(fmu))
     vr = {v.name: v.valueReference for v in md.modelVariables}
     unzipped = extract(str(fmu))
     slave = FMU2Slave(guid=md.guid, unzipDirectory=unzipped,
                       modelIdentifier=md.coSimulation.modelIdentifier, instanceName="occupant")
-    rows = []
     try:
         slave.instantiate()
         slave.setupExperiment(startTime=0.0)
@@ -35,6 +35,18 @@ def loop(fmu: str | Path = "build/fmu/SeatedHuman.fmu", *, duration: float = 2.0
         slave.setInteger([vr["contact_model"]], [contact_model])   # Enumeration: 2 = MB_shear
         slave.setReal([vr["body.mass"]], [80.0])
         slave.exitInitializationMode()
+        yield slave, vr
+        slave.terminate()
+    finally:
+        slave.freeInstance()
+        shutil.rmtree(unzipped, ignore_errors=True)
+
+
+def loop(fmu: str | Path = "build/fmu/SeatedHuman.fmu", *, duration: float = 2.0,
+         step: float = 1e-3, contact_model: int = 2) -> list[tuple[float, float, float]]:
+    """Drive a 2 Hz vertical sine (0.5 m/s2) into the seat; return (t, seat.a_z, head.a_z)."""
+    rows = []
+    with occupant(fmu, contact_model) as (slave, vr):
         t = 0.0
         for _ in range(int(round(duration / step))):
             a = 0.5 * math.sin(2 * math.pi * 2.0 * t)
@@ -43,10 +55,6 @@ def loop(fmu: str | Path = "build/fmu/SeatedHuman.fmu", *, duration: float = 2.0
             t += step
             head = slave.getReal([vr["head.a_z"]])[0]
             rows.append((t, a, head))
-        slave.terminate()
-    finally:
-        slave.freeInstance()
-        shutil.rmtree(unzipped, ignore_errors=True)
     return rows
 
 
@@ -54,19 +62,8 @@ def fast_loop(fmu: str | Path = "build/fmu/SeatedHuman.fmu", *, duration: float 
               step: float = 1e-3, outputs: tuple[str, ...] = ("head.a_z", "trunk.a_z"),
               contact_model: int = 2) -> list[tuple[float, ...]]:
     """:func:`loop`'s input through the raw FMI functions; returns (t, seat.a_z, outputs...)."""
-    md = read_model_description(str(fmu))
-    vr = {v.name: v.valueReference for v in md.modelVariables}
-    unzipped = extract(str(fmu))
-    slave = FMU2Slave(guid=md.guid, unzipDirectory=unzipped,
-                      modelIdentifier=md.coSimulation.modelIdentifier, instanceName="occupant")
     rows = []
-    try:
-        slave.instantiate()
-        slave.setupExperiment(startTime=0.0)
-        slave.enterInitializationMode()
-        slave.setInteger([vr["contact_model"]], [contact_model])
-        slave.setReal([vr["body.mass"]], [80.0])
-        slave.exitInitializationMode()
+    with occupant(fmu, contact_model) as (slave, vr):
         # built once: value references, the input value and the output buffer
         vr_in = (fmi2ValueReference * 1)(vr["seat.a_z"])
         vr_out = (fmi2ValueReference * len(outputs))(*(vr[n] for n in outputs))
@@ -81,10 +78,6 @@ def fast_loop(fmu: str | Path = "build/fmu/SeatedHuman.fmu", *, duration: float 
             t += step
             get_real(c, vr_out, len(outputs), y)
             rows.append((t, u[0], *y))
-        slave.terminate()
-    finally:
-        slave.freeInstance()
-        shutil.rmtree(unzipped, ignore_errors=True)
     return rows
 
 

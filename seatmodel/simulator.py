@@ -255,6 +255,9 @@ class Simulator:
             raise AssertionError("the six drive actuators must come first")
         self._drive_ctrl = self.data.ctrl[:6]  # a view into MuJoCo's control vector
         self._h = float(self.model.opt.timestep)
+        # sensors of the last physics step: one array for the object's life, updated in
+        # place (the FMU's native step path writes it)
+        self._acc_rows = np.zeros(self.model.nsensordata)
         self._settle()
         self.reset()
 
@@ -337,9 +340,6 @@ class Simulator:
         mujoco.mj_setState(self.model, self.data, self._state0, STATE_SPEC)
         self.data.ctrl[:] = self._ctrl0
         mujoco.mj_forward(self.model, self.data)
-        # one array for the object's life (updated in place: the FMU's native path uses it)
-        if not hasattr(self, "_acc_rows"):
-            self._acc_rows = np.empty(self.model.nsensordata)
         self._acc_rows[:] = self.data.sensordata
 
     @property

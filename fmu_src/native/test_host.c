@@ -16,7 +16,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "fmi2_abi.h"
+#include "fmi2_host.h"
 
 static void logger(fmi2ComponentEnvironment env, fmi2String name, fmi2Status status,
                    fmi2String category, fmi2String message, ...)
@@ -30,13 +30,6 @@ static void logger(fmi2ComponentEnvironment env, fmi2String name, fmi2Status sta
     printf("LOG %s %d %s: %s\n", name ? name : "", (int)status, category ? category : "", buf);
     fflush(stdout);
 }
-
-#define SYM(type, name)                                                                    \
-    type name = (type)dlsym(lib, #name);                                                   \
-    if (!name) {                                                                           \
-        fprintf(stderr, "missing %s\n", #name);                                            \
-        return 3;                                                                          \
-    }
 
 #define CALL(expr, label)                                                                  \
     do {                                                                                   \
@@ -71,44 +64,20 @@ int main(int argc, char **argv)
     if (nout > 64) nout = 64;
     for (size_t i = 0; i < nout; ++i) vr_out[i] = (fmi2ValueReference)atoi(argv[8 + i]);
 
-    char path[4096], uri[4200];
-    snprintf(path, sizeof path, "%s/binaries/linux64/%s.so", dir, id);
-    snprintf(uri, sizeof uri, "file://%s/resources", dir);
-    void *lib = dlopen(path, RTLD_NOW | RTLD_LOCAL);
-    if (!lib) {
-        fprintf(stderr, "dlopen: %s\n", dlerror());
-        return 3;
-    }
-    typedef fmi2Component (*inst_t)(fmi2String, fmi2Type, fmi2String, fmi2String,
-                                    const fmi2CallbackFunctions *, fmi2Boolean, fmi2Boolean);
-    typedef fmi2Status (*setup_t)(fmi2Component, fmi2Boolean, fmi2Real, fmi2Real, fmi2Boolean,
-                                  fmi2Real);
-    typedef fmi2Status (*c_t)(fmi2Component);
-    typedef fmi2Status (*getr_t)(fmi2Component, const fmi2ValueReference[], size_t, fmi2Real[]);
-    typedef fmi2Status (*setr_t)(fmi2Component, const fmi2ValueReference[], size_t,
-                                 const fmi2Real[]);
-    typedef fmi2Status (*step_t)(fmi2Component, fmi2Real, fmi2Real, fmi2Boolean);
-    typedef void (*free_t)(fmi2Component);
-    SYM(inst_t, fmi2Instantiate)
-    SYM(setup_t, fmi2SetupExperiment)
-    SYM(c_t, fmi2EnterInitializationMode)
-    SYM(c_t, fmi2ExitInitializationMode)
-    SYM(getr_t, fmi2GetReal)
-    SYM(setr_t, fmi2SetReal)
-    SYM(step_t, fmi2DoStep)
-    SYM(c_t, fmi2Terminate)
-    SYM(free_t, fmi2FreeInstance)
-
+    char uri[4200];
+    Fmi2Host fmi;
+    if (!fmi2_host_load(&fmi, dir, id, uri, sizeof uri)) return 3;
     fmi2CallbackFunctions cb = {logger, calloc, free, NULL, NULL};
     fmi2Component inst[8];
     for (int j = 0; j < ninst; ++j) {
         char name[32];
         snprintf(name, sizeof name, j ? "host%d" : "host", j);
-        inst[j] = fmi2Instantiate(name, fmi2CoSimulation, "", uri, &cb, fmi2False, fmi2False);
+        inst[j] = fmi.fmi2Instantiate(name, fmi2CoSimulation, "", uri, &cb, fmi2False,
+                                      fmi2False);
         if (!inst[j]) {
             printf("INSTANTIATE FAILED\n");
-            for (int i = 0; i < j; ++i) fmi2FreeInstance(inst[i]);
-            dlclose(lib);
+            for (int i = 0; i < j; ++i) fmi.fmi2FreeInstance(inst[i]);
+            dlclose(fmi.lib);
             return 2;
         }
     }
@@ -116,10 +85,10 @@ int main(int argc, char **argv)
     double t = 0.0;
     for (int j = 0; j < ninst; ++j) {
         fmi2Component c = inst[j];
-        CALL(fmi2SetupExperiment(c, fmi2False, 0.0, 0.0, fmi2False, 0.0), "setup");
-        CALL(fmi2EnterInitializationMode(c), "enter");
-        CALL(fmi2ExitInitializationMode(c), "exit");
-        CALL(fmi2GetReal(c, vr_out, nout, y), "getReal");
+        CALL(fmi.fmi2SetupExperiment(c, fmi2False, 0.0, 0.0, fmi2False, 0.0), "setup");
+        CALL(fmi.fmi2EnterInitializationMode(c), "enter");
+        CALL(fmi.fmi2ExitInitializationMode(c), "exit");
+        CALL(fmi.fmi2GetReal(c, vr_out, nout, y), "getReal");
         if (j) printf("I%d ", j);
         printf("%.17g", t);
         for (size_t i = 0; i < nout; ++i) printf(" %.17g", y[i]);
@@ -129,9 +98,9 @@ int main(int argc, char **argv)
         for (int j = 0; j < ninst; ++j) {
             fmi2Component c = inst[j];
             double val = (t >= t_switch - 1e-12) ? u * (j + 1) : 0.0;
-            CALL(fmi2SetReal(c, &vr_in, 1, &val), "setReal");
-            CALL(fmi2DoStep(c, t, h, fmi2True), "doStep");
-            CALL(fmi2GetReal(c, vr_out, nout, y), "getReal");
+            CALL(fmi.fmi2SetReal(c, &vr_in, 1, &val), "setReal");
+            CALL(fmi.fmi2DoStep(c, t, h, fmi2True), "doStep");
+            CALL(fmi.fmi2GetReal(c, vr_out, nout, y), "getReal");
             if (j) printf("I%d ", j);
             printf("%.17g", (k + 1) * h);
             for (size_t i = 0; i < nout; ++i) printf(" %.17g", y[i]);
@@ -140,10 +109,10 @@ int main(int argc, char **argv)
         t = (k + 1) * h;
     }
     for (int j = 0; j < ninst; ++j) {
-        CALL(fmi2Terminate(inst[j]), "terminate");
-        fmi2FreeInstance(inst[j]);
+        CALL(fmi.fmi2Terminate(inst[j]), "terminate");
+        fmi.fmi2FreeInstance(inst[j]);
     }
-    dlclose(lib);
+    dlclose(fmi.lib);
     fflush(stdout);
     return failed ? 3 : 0;
 }
