@@ -62,6 +62,9 @@ PLATE_MASS_KG = 1.0
 CONTACT_SOLREF = "0.004 1"
 FRICTION_SOLREF = "0.005 1"
 CONTACT_SOLIMP = "0.95 0.99 0.001 0.5 2"
+#: Foam-back contact of ``FE`` (time constant s, damping ratio): stiff against the soft foam
+#: it is in series with; with 5 ms the contact set at rest was not steady (see the cone).
+FOAM_SOLREF = (0.002, 1.0)
 #: Test-only rigid limit: impedance near 1 enforces the contact at acceleration level.
 RIGID_SOLREF, RIGID_SOLIMP = "0.002 1", "0.99999 0.99999 0.001 0.5 2"
 
@@ -195,8 +198,14 @@ def build_scene(config: ModelConfig, tuning: ModelTuning | None = None) -> Scene
     # (250 Hz chatter); there, elliptic cones with a high impratio (stiff friction) and two
     # noslip iterations do it (measured: creep < 0.4 mm and chatter < 0.006 m/s2 in 20 s).
     # Elsewhere only the feet (and the foam) carry friction and noslip removes the creep.
+    # FE: on the pyramidal cone a foam element at the rim of the back's contact patch
+    # entered and left contact every few steps at rest (222 Hz chatter, measured in
+    # slouched / low backrest); the elliptic cone with the stiffer 2 ms foam contact
+    # (FOAM_SOLREF) keeps the contact set fixed in every posture and backrest height.
     if cm == "MB_friction":
         friction_opts = dict(cone="elliptic", impratio="60", noslip_iterations="2")
+    elif fe:
+        friction_opts = dict(cone="elliptic", noslip_iterations="4")
     else:
         friction_opts = dict(cone="pyramidal", noslip_iterations="4")
     opt = ET.SubElement(root, "option", timestep=f"{config.timestep_s:.9g}",
@@ -250,7 +259,7 @@ def build_scene(config: ModelConfig, tuning: ModelTuning | None = None) -> Scene
         frame = ET.SubElement(backrest, "body", name="foam_frame",
                               pos=_fmt(up_back * (height / 2) - back_normal * foam.thickness_m),
                               quat=_fmt(_quat(r_back)))
-        add_foam_backrest(frame, foam, contype=2, conaffinity=2, solref=(0.005, 1.0))
+        add_foam_backrest(frame, foam, contype=2, conaffinity=2, solref=FOAM_SOLREF)
     floor = ET.SubElement(seat, "body", name="floor", pos="0 0 0")
     floor_z = lowest_along(layout.contacts, np.array([0, 0, 1.0]), "floor") - 0.001
     ET.SubElement(floor, "geom", name="floor", type="box", size="0.35 0.35 0.02",

@@ -23,16 +23,9 @@ def _zero_run(contact_model, duration=20.0, **params):
     return simulate(t, np.zeros((t.size, 6)), contact_model, params or None)
 
 
-_FE_CHATTER = pytest.mark.xfail(strict=True, reason=(
-    "FE, slouched, low backrest with the calibrated (soft, 48 kPa) foam: a 222 Hz numerical "
-    "chatter of the foam contact gives |a| up to 0.027 m/s2 at rest (limit 0.01); forces, "
-    "displacements and rotations stay at rest"))
-
-
 @pytest.mark.slow
-@pytest.mark.parametrize("contact_model,posture,support", [
-    pytest.param(*c, marks=_FE_CHATTER) if c == ("FE", "slouched", "low") else c
-    for c in itertools.product(CONTACT_MODELS, POSTURES, BACKREST_SUPPORTS)])
+@pytest.mark.parametrize("contact_model,posture,support",
+                         list(itertools.product(CONTACT_MODELS, POSTURES, BACKREST_SUPPORTS)))
 def test_static_equilibrium(contact_model, posture, support):
     """20 s of zero input: the seat carries the body weight, nothing moves."""
     r = _zero_run(contact_model, posture=posture, backrest_support=support)
