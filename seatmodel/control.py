@@ -108,6 +108,34 @@ class PosturalControl:
                    head_kd=data["head_kd"])
 
 
+#: The body that the shipped parameters are calibrated for: body mass (kg) and stature (m).
+REFERENCE_BODY = (75.0, 1.75)
+
+
+def scaled_to_body(control: PosturalControl, body_mass_kg: float,
+                   stature_m: float) -> PosturalControl:
+    """``control`` (given for :data:`REFERENCE_BODY`) made dynamically similar for another body.
+
+    Segment masses scale with body mass m and lengths with stature L, so segment inertias
+    scale with m L^2. Hinge stiffness, damping and PID gains (and the head-in-space gains)
+    scale with m L^2, slide stiffness and damping with m: every natural frequency, damping
+    ratio and static joint deflection under the body's own weight is that of the reference
+    body. Seat properties (cushions, restraints, foam) do not change with the occupant.
+    """
+    m0, l0 = REFERENCE_BODY
+    s_slide = body_mass_kg / m0
+    s_hinge = s_slide * (stature_m / l0) ** 2
+    if s_slide == 1.0 and s_hinge == 1.0:
+        return control
+    groups = {}
+    for name, jc in control.groups.items():
+        s = s_slide if name in SLIDE_GROUPS else s_hinge
+        groups[name] = JointControl(stiffness=jc.stiffness * s, damping=jc.damping * s,
+                                    kp=jc.kp * s, ki=jc.ki * s, kd=jc.kd * s)
+    return replace(control, groups=groups, head_kp=control.head_kp * s_hinge,
+                   head_kd=control.head_kd * s_hinge)
+
+
 def _starting_values(posture: str) -> PosturalControl:
     slouch = posture == "slouched"
     groups = {

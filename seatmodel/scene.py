@@ -40,7 +40,7 @@ import numpy as np
 from .anthropometry import Anthropometry
 from .body import POSTURES, OccupantLayout, lowest_along, occupant_layout, rot_y
 from .config import ModelConfig
-from .control import ModelTuning, model_tuning
+from .control import ModelTuning, model_tuning, scaled_to_body
 from .interface import G_STANDARD, SEGMENTS_ALL, SEGMENTS_ROT
 
 BASE_MASS_KG = 1e8
@@ -185,7 +185,8 @@ def build_scene(config: ModelConfig, tuning: ModelTuning | None = None) -> Scene
     _fit_occupant(layout, config.backrest_support)
     if tuning is None:
         tuning = model_tuning(config.posture, config.contact_model, config.backrest_support)
-    control = tuning.control
+    # the tuning is that of the reference body; this occupant gets dynamically similar joints
+    control = scaled_to_body(tuning.control, config.body_mass_kg, config.stature_m)
     info = SceneInfo(xml="", config=config, tuning=tuning,
                      occupant_mass_kg=sum(f.segment.mass_kg for f in layout.frames.values()))
     cm = config.contact_model
@@ -202,15 +203,20 @@ def build_scene(config: ModelConfig, tuning: ModelTuning | None = None) -> Scene
     # entered and left contact every few steps at rest (222 Hz chatter, measured in
     # slouched / low backrest); the elliptic cone with the stiffer 2 ms foam contact
     # (FOAM_SOLREF) keeps the contact set fixed in every posture and backrest height.
+    # The stiff friction makes Newton's problem badly conditioned: stopped at the usual
+    # tolerance it left the friction forces unconverged, and a heavy occupant (100 kg,
+    # 1.87 m) chattered at rest (0.58 m/s2); 1e-14 costs no measurable time.
     if cm == "MB_friction":
-        friction_opts = dict(cone="elliptic", impratio="60", noslip_iterations="2")
+        friction_opts = dict(cone="elliptic", impratio="60", noslip_iterations="2",
+                             tolerance="1e-14")
     elif fe:
         friction_opts = dict(cone="elliptic", noslip_iterations="4")
     else:
         friction_opts = dict(cone="pyramidal", noslip_iterations="4")
+    solver_opts = dict(tolerance="1e-10", iterations="50", ls_iterations="20") | friction_opts
     opt = ET.SubElement(root, "option", timestep=f"{config.timestep_s:.9g}",
                         gravity=f"0 0 {-G_STANDARD}", integrator="Euler", jacobian="dense",
-                        tolerance="1e-10", iterations="50", ls_iterations="20", **friction_opts)
+                        **solver_opts)
     # autoreset off: an unstable state stays visible (non-finite) to the checks of the
     # simulator and the FMU instead of MuJoCo silently resetting the model to qpos0
     ET.SubElement(opt, "flag", warmstart="enable", autoreset="disable")
@@ -274,7 +280,7 @@ def build_scene(config: ModelConfig, tuning: ModelTuning | None = None) -> Scene
         if not config.rigid:
             k, c = tuning.cushion_pan if plate.part == "pan" else tuning.cushion_backrest
             ET.SubElement(el, "joint", name=f"{plate.name}_tz", type="slide", axis="0 0 1",
-                          stiffness=f"{k * plate.share:g}", damping=f"{c * plate.share:g}")
+                          stiffness=f"{k * plate.share:.9g}", damping=f"{c * plate.share:.9g}")
         ET.SubElement(el, "inertial", pos="0 0 0", mass=f"{PLATE_MASS_KG:g}",
                       diaginertia="1e-3 1e-3 1e-3")
         ET.SubElement(el, "geom", name=plate.name, type="box", size=_fmt(plate.half),
@@ -299,7 +305,7 @@ def build_scene(config: ModelConfig, tuning: ModelTuning | None = None) -> Scene
                 continue
             jc = control.joint(jname)
             ET.SubElement(el, "joint", name=jname, type=jtype, axis=_fmt(axis),
-                          stiffness=f"{jc.stiffness:g}", damping=f"{jc.damping:g}",
+                          stiffness=f"{jc.stiffness:.9g}", damping=f"{jc.damping:.9g}",
                           armature="0.002" if jtype == "hinge" else "0.02")
         inertia = fr.segment.inertia_kg_m2  # sagittal (about y), transverse (about x), long.
         diag = [inertia[1], inertia[0], inertia[2]] if not name.startswith(("thigh", "leg")) \
@@ -361,7 +367,7 @@ def build_scene(config: ModelConfig, tuning: ModelTuning | None = None) -> Scene
             mu = 2.0
         ET.SubElement(contact_el, "pair", name=f"{c.name}-{geom2}", geom1=c.name, geom2=geom2,
                       condim="3" if mu > 0 else "1",
-                      friction=f"{max(mu, 1e-6):g} {max(mu, 1e-6):g} 0.005 0.0001 0.0001",
+                      friction=f"{max(mu, 1e-6):.9g} {max(mu, 1e-6):.9g} 0.005 0.0001 0.0001",
                       solref=RIGID_SOLREF if rigid else CONTACT_SOLREF,
                       solreffriction=RIGID_SOLREF if rigid else FRICTION_SOLREF,
                       solimp=RIGID_SOLIMP if rigid else CONTACT_SOLIMP)
@@ -417,7 +423,7 @@ def build_scene(config: ModelConfig, tuning: ModelTuning | None = None) -> Scene
         name = f"restraint_{point}_{ax_name}"
         ET.SubElement(actuator, "general", name=name, site=site, refsite=f"{site}_ref",
                       gear="1 0 0 0 0 0", gaintype="fixed", gainprm="0", biastype="affine",
-                      biasprm=f"0 {-k:g} {-c:g}")
+                      biasprm=f"0 {-k:.9g} {-c:.9g}")
         info.restraints.append((name, part, site, axis.copy(), p.copy()))
     lag = control.neural_lag_s
     if not rigid:
@@ -427,15 +433,15 @@ def build_scene(config: ModelConfig, tuning: ModelTuning | None = None) -> Scene
                     continue
                 jc = control.joint(jname)
                 ET.SubElement(actuator, "dcmotor", name=f"pid_{jname}", joint=jname, input="pos",
-                              motorconst="1", resistance="1", inductance=f"0 {lag:g}",
-                              controller=f"{jc.kp:g} {jc.ki:g} {jc.kd:g} 0 0 0")
+                              motorconst="1", resistance="1", inductance=f"0 {lag:.9g}",
+                              controller=f"{jc.kp:.9g} {jc.ki:.9g} {jc.kd:.9g} 0 0 0")
         for k, axis in enumerate(("x", "y", "z")):
             gear = np.zeros(6)
             gear[3 + k] = 1.0
             ET.SubElement(actuator, "dcmotor", name=f"head_space_{axis}", site="head_ctrl",
                           refsite="head_space_ref", gear=_fmt(gear), input="pos",
-                          motorconst="1", resistance="1", inductance=f"0 {lag:g}",
-                          controller=f"{control.head_kp:g} 0 {control.head_kd:g} 0 0 0")
+                          motorconst="1", resistance="1", inductance=f"0 {lag:.9g}",
+                          controller=f"{control.head_kp:.9g} 0 {control.head_kd:.9g} 0 0 0")
 
     # --- sensors -------------------------------------------------------------------------
     sensor = ET.SubElement(root, "sensor")
