@@ -125,13 +125,10 @@ def scaled_to_body(control: PosturalControl, body_mass_kg: float,
     m0, l0 = REFERENCE_BODY
     s_slide = body_mass_kg / m0
     s_hinge = s_slide * (stature_m / l0) ** 2
-    if s_slide == 1.0 and s_hinge == 1.0:
-        return control
     groups = {}
     for name, jc in control.groups.items():
         s = s_slide if name in SLIDE_GROUPS else s_hinge
-        groups[name] = JointControl(stiffness=jc.stiffness * s, damping=jc.damping * s,
-                                    kp=jc.kp * s, ki=jc.ki * s, kd=jc.kd * s)
+        groups[name] = JointControl(**{k: v * s for k, v in asdict(jc).items()})
     return replace(control, groups=groups, head_kp=control.head_kp * s_hinge,
                    head_kd=control.head_kd * s_hinge)
 

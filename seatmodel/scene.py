@@ -199,21 +199,20 @@ def build_scene(config: ModelConfig, tuning: ModelTuning | None = None) -> Scene
     # (250 Hz chatter); there, elliptic cones with a high impratio (stiff friction) and two
     # noslip iterations do it (measured: creep < 0.4 mm and chatter < 0.006 m/s2 in 20 s).
     # Elsewhere only the feet (and the foam) carry friction and noslip removes the creep.
-    # FE: on the pyramidal cone a foam element at the rim of the back's contact patch
-    # entered and left contact every few steps at rest (222 Hz chatter, measured in
-    # slouched / low backrest); the elliptic cone with the stiffer 2 ms foam contact
-    # (FOAM_SOLREF) keeps the contact set fixed in every posture and backrest height.
-    # The stiff friction makes Newton's problem badly conditioned: stopped at the usual
-    # tolerance it left the friction forces unconverged, and a heavy occupant (100 kg,
-    # 1.87 m) chattered at rest (0.58 m/s2); 1e-14 costs no measurable time.
+    solver_opts = dict(tolerance="1e-10", iterations="50", ls_iterations="20",
+                       cone="pyramidal", noslip_iterations="4")
     if cm == "MB_friction":
-        friction_opts = dict(cone="elliptic", impratio="60", noslip_iterations="2",
-                             tolerance="1e-14")
+        # the stiff friction makes Newton's problem badly conditioned: stopped at 1e-10 it
+        # left the friction forces unconverged and a heavy occupant (100 kg, 1.87 m)
+        # chattered at rest (0.58 m/s2); 1e-14 costs no measurable time
+        solver_opts.update(cone="elliptic", impratio="60", noslip_iterations="2",
+                           tolerance="1e-14")
     elif fe:
-        friction_opts = dict(cone="elliptic", noslip_iterations="4")
-    else:
-        friction_opts = dict(cone="pyramidal", noslip_iterations="4")
-    solver_opts = dict(tolerance="1e-10", iterations="50", ls_iterations="20") | friction_opts
+        # on the pyramidal cone a foam element at the rim of the back's contact patch entered
+        # and left contact every few steps at rest (222 Hz chatter, slouched / low backrest);
+        # the elliptic cone with the stiffer foam contact (FOAM_SOLREF) keeps the contact set
+        # fixed in every posture and backrest height
+        solver_opts.update(cone="elliptic")
     opt = ET.SubElement(root, "option", timestep=f"{config.timestep_s:.9g}",
                         gravity=f"0 0 {-G_STANDARD}", integrator="Euler", jacobian="dense",
                         **solver_opts)

@@ -13,7 +13,7 @@ from seatmodel.scene import build_scene
 
 def test_reference_body_is_unchanged():
     control = model_tuning("erect", "MB_shear", "high").control
-    assert scaled_to_body(control, *REFERENCE_BODY) is control
+    assert scaled_to_body(control, *REFERENCE_BODY) == control
 
 
 def test_joint_parameters_scale_for_dynamic_similarity():
@@ -38,12 +38,12 @@ def test_generated_model_carries_the_scaled_joints():
     ref = mujoco.MjModel.from_xml_string(build_scene(ModelConfig("MB_shear")).xml)
     big = mujoco.MjModel.from_xml_string(build_scene(
         ModelConfig("MB_shear", body_mass_kg=120.0, stature_m=2.0)).xml)
-    s_slide = 120.0 / 75.0
-    s_hinge = s_slide * (2.0 / 1.75) ** 2
-    for joints in JOINT_GROUPS.values():
+    s_slide = 120.0 / REFERENCE_BODY[0]
+    s_hinge = s_slide * (2.0 / REFERENCE_BODY[1]) ** 2
+    for group, joints in JOINT_GROUPS.items():
+        expected = s_slide if group in SLIDE_GROUPS else s_hinge
         for j in joints:
             ratio = big.joint(j).stiffness[0] / ref.joint(j).stiffness[0]
-            expected = s_slide if j in ("spine_tz", "viscera_tz") else s_hinge
             assert ratio == pytest.approx(expected, rel=1e-6), j
     # cushion plates are the seat's: unchanged
     assert big.joint("pan_buttock_l_tz").stiffness[0] == ref.joint("pan_buttock_l_tz").stiffness[0]

@@ -23,13 +23,9 @@ def _zero_run(contact_model, duration=20.0, **params):
     return simulate(t, np.zeros((t.size, 6)), contact_model, params or None)
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize("contact_model,posture,support",
-                         list(itertools.product(CONTACT_MODELS, POSTURES, BACKREST_SUPPORTS)))
-def test_static_equilibrium(contact_model, posture, support):
-    """20 s of zero input: the seat carries the body weight, nothing moves."""
-    r = _zero_run(contact_model, posture=posture, backrest_support=support)
-    weight = 75.0 * G_STANDARD
+def _assert_at_rest(r, mass_kg):
+    """The seat carries the body weight and nothing moves (contract: |a| < 0.01 m/s2)."""
+    weight = mass_kg * G_STANDARD
     assert np.all(np.abs(r["seat.F_z"] + weight) < 0.005 * weight)
     parts = r["contact.pan.F_z"] + r["contact.backrest.F_z"] + r["contact.floor.F_z"]
     np.testing.assert_allclose(parts, r["seat.F_z"], atol=1e-9)
@@ -40,6 +36,14 @@ def test_static_equilibrium(contact_model, posture, support):
     for seg in ("pelvis", "trunk", "head", "knee_l", "knee_r"):
         for a in "xyz":
             assert np.abs(r[f"{seg}.a_{a}"]).max() < 0.01, (seg, a)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("contact_model,posture,support",
+                         list(itertools.product(CONTACT_MODELS, POSTURES, BACKREST_SUPPORTS)))
+def test_static_equilibrium(contact_model, posture, support):
+    """20 s of zero input: the seat carries the body weight, nothing moves."""
+    _assert_at_rest(_zero_run(contact_model, posture=posture, backrest_support=support), 75.0)
 
 
 _RIM_FLICKER = pytest.mark.xfail(strict=True, reason=(
@@ -59,13 +63,7 @@ def test_at_rest_for_body_sizes(contact_model, mass, stature, posture, support):
     """From a small woman to a large man the occupant sits still with zero input."""
     r = _zero_run(contact_model, **{"body.mass": mass, "body.stature": stature,
                                     "posture": posture, "backrest_support": support})
-    weight = mass * G_STANDARD
-    assert np.all(np.abs(r["seat.F_z"] + weight) < 0.005 * weight)
-    d_pelvis = np.sqrt(sum(r[f"pelvis.d_{a}"] ** 2 for a in "xyz"))
-    assert d_pelvis.max() < 1e-3
-    for seg in ("pelvis", "trunk", "head", "knee_l", "knee_r"):
-        for a in "xyz":
-            assert np.abs(r[f"{seg}.a_{a}"]).max() < 0.01, (seg, a)
+    _assert_at_rest(r, mass)
 
 
 def test_static_load_scales_with_body_mass():
