@@ -70,6 +70,10 @@ RIGID_SOLREF, RIGID_SOLIMP = "0.002 1", "0.99999 0.99999 0.001 0.5 2"
 
 #: Restraint points of MB_shear: name -> (occupant site, seat part)
 RESTRAINT_POINTS = (("thigh_l", "pan"), ("thigh_r", "pan"), ("pelvis", "pan"), ("back", "backrest"))
+#: The six seat-base drive actuators, the first actuators of every model (x, y, z, rx, ry, rz).
+DRIVE_ACTUATORS = ("drive_x", "drive_y", "drive_z", "drive_rx", "drive_ry", "drive_rz")
+#: Seat parts whose contact forces are measured (the contract's ``contact.<part>.F_*``).
+SEAT_PARTS = ("pan", "backrest", "floor")
 
 
 @dataclass
@@ -79,11 +83,10 @@ class SceneInfo:
     xml: str
     config: ModelConfig
     tuning: ModelTuning
-    drive_actuators: tuple[str, ...] = ("drive_x", "drive_y", "drive_z",
-                                        "drive_rx", "drive_ry", "drive_rz")
+    drive_actuators: tuple[str, ...] = DRIVE_ACTUATORS
     restraints: list[tuple[str, str, str, np.ndarray, np.ndarray]] = field(default_factory=list)
     """(actuator name, seat part, occupant site, axis in seat frame, site position at t=0)"""
-    seat_parts: tuple[str, ...] = ("pan", "backrest", "floor")
+    seat_parts: tuple[str, ...] = SEAT_PARTS
     occupant_mass_kg: float = 0.0
 
 
@@ -115,20 +118,13 @@ class CushionPlate:
     share: float
 
 
-def _cushion_plates(layout: OccupantLayout, config: ModelConfig, height: float,
-                    r_pan: np.ndarray, r_back: np.ndarray, up_back: np.ndarray) -> list[CushionPlate]:
-    groups = [("pan_buttock_l", "pan", ("buttock_l",), 0.275, (0.10, 0.07, 0.01)),
-              ("pan_buttock_r", "pan", ("buttock_r",), 0.275, (0.10, 0.07, 0.01)),
-              ("pan_thigh_l", "pan", ("thigh_l",), 0.225, (0.16, 0.07, 0.01)),
-              ("pan_thigh_r", "pan", ("thigh_r",), 0.225, (0.16, 0.07, 0.01)),
-              ("back_lower", "backrest", ("sacrum", "lumbar_back"), 0.5, (0.12, 0.16, 0.01)),
-              ("back_upper", "backrest", ("midback", "upperback"), 0.5, (0.14, 0.18, 0.01))]
+def _cushion_plates(layout: OccupantLayout, fit: "SeatFit", r_pan: np.ndarray,
+                    r_back: np.ndarray, up_back: np.ndarray) -> list[CushionPlate]:
     shapes = {c.name: c for c in layout.contacts}
     plates = []
-    for name, part, members, share, half in groups:
+    for name, part, members, share, half in _PLATE_GROUPS:
         if part == "backrest":
-            members = tuple(m for m in members
-                            if float(up_back @ shapes[m].p0) < height - 0.6 * shapes[m].radius)
+            members = fit.plate_members[name]
             if not members:
                 continue
         rot = r_pan if part == "pan" else r_back
@@ -144,7 +140,8 @@ def _cushion_plates(layout: OccupantLayout, config: ModelConfig, height: float,
         half_v = np.array(half, float)
         if part == "backrest":  # keep plates inside the backrest's height
             u = float(up_back @ centre)
-            half_v[0] = min(half_v[0], max(0.03, height - u), max(0.03, u))
+            half_v[0] = _plate_length_options(half_v[0], fit.height_m, u)[
+                fit.plate_length_branch[name]]
         plates.append(CushionPlate(name, part, members, centre, rot, half_v, share))
     back = [p for p in plates if p.part == "backrest"]
     for p in back:
@@ -152,25 +149,120 @@ def _cushion_plates(layout: OccupantLayout, config: ModelConfig, height: float,
     return plates
 
 
-def _fit_occupant(layout: OccupantLayout, support: str) -> None:
-    """Translate the occupant so that it just touches pan and backrest (1 mm gap)."""
-    a, b = math.radians(PAN_ANGLE_DEG), math.radians(BACKREST_ANGLE_DEG)
-    n_pan = np.array([-math.sin(a), 0.0, math.cos(a)])
-    n_back = np.array([math.cos(b), 0.0, math.sin(b)])
-    up_back = np.array([-math.sin(b), 0.0, math.cos(b)])
+_PLATE_GROUPS = (("pan_buttock_l", "pan", ("buttock_l",), 0.275, (0.10, 0.07, 0.01)),
+                 ("pan_buttock_r", "pan", ("buttock_r",), 0.275, (0.10, 0.07, 0.01)),
+                 ("pan_thigh_l", "pan", ("thigh_l",), 0.225, (0.16, 0.07, 0.01)),
+                 ("pan_thigh_r", "pan", ("thigh_r",), 0.225, (0.16, 0.07, 0.01)),
+                 ("back_lower", "backrest", ("sacrum", "lumbar_back"), 0.5, (0.12, 0.16, 0.01)),
+                 ("back_upper", "backrest", ("midback", "upperback"), 0.5, (0.14, 0.18, 0.01)))
+"""Cushion plates: (name, seat part, body contact shapes it may carry, share, half sizes m)."""
+
+
+def _plate_length_options(half: float, height: float, u: float) -> tuple[float, ...]:
+    """Candidate half lengths of a backrest plate centred ``u`` (m) up a backrest of
+    ``height`` (m): the nominal one, or short enough to stay inside the backrest (at least
+    0.03 m). The shortest applies; which one that is, is decided once (see SeatFit)."""
+    return (half, 0.03, height - u, u)
+
+
+def _shortest_option(half: float, height: float, u: float) -> int:
+    """Index into :func:`_plate_length_options` of min(half, max(0.03, height - u),
+    max(0.03, u))."""
+    opts = _plate_length_options(half, height, u)
+    first = 1 if opts[1] >= opts[2] else 2
+    second = 1 if opts[1] >= opts[3] else 3
+    return min((0, first, second), key=lambda k: opts[k])
+
+
+@dataclass(frozen=True)
+class SeatFit:
+    """How the seat is fitted to the occupant: which body shapes the backrest supports, which
+    shapes each backrest plate carries, which length limit each backrest plate takes, and
+    which shape carries the back restraint point.
+
+    These choices are made once per posture and backrest height, for the reference occupant
+    (:data:`~seatmodel.control.REFERENCE_BODY`); other occupants are the same body scaled, so
+    the same anatomy rests on the backrest (the backrest support levels of the contract are
+    anatomical: lumbar only, up to mid thorax, up to the shoulders). Every number of the
+    model then follows the occupant's size by its scaling law (see
+    :mod:`seatmodel.parametric`).
+    """
+
+    height_m: float
+    supported: tuple[str, ...]
+    plate_members: dict[str, tuple[str, ...]]
+    plate_length_branch: dict[str, int]
+    back_restraint_shape: str
+
+
+def _backrest_supported(layout: OccupantLayout, shift: np.ndarray, up_back: np.ndarray,
+                        height: float) -> list:
+    return [c for c in layout.contacts if c.surface == "backrest"
+            and float(up_back @ (c.p0 + shift)) < height - 0.6 * c.radius]
+
+
+def seat_fit(posture: str, support: str) -> SeatFit:
+    """The :class:`SeatFit` of the reference occupant in ``posture`` on a backrest of height
+    ``support``."""
+    from .control import REFERENCE_BODY
+
+    layout = occupant_layout(Anthropometry(*REFERENCE_BODY), POSTURES[posture])
     height = BACKREST_HEIGHT_M[support]
+    up_back = _backrest_axes()[1]
     shift = np.zeros(3)
-    for _ in range(4):
-        supported = [c for c in layout.contacts if c.surface == "backrest"
-                     and float(up_back @ (c.p0 + shift)) < height - 0.6 * c.radius]
-        g_pan = lowest_along(layout.contacts, n_pan, "pan")
-        g_back = lowest_along(supported, n_back, "backrest")
-        # solve n_pan.t = gap - g_pan, n_back.t = gap - g_back in the sagittal plane
-        m = np.array([[n_pan[0], n_pan[2]], [n_back[0], n_back[2]]])
-        tx, tz = np.linalg.solve(m, np.array([0.001 - g_pan, 0.001 - g_back]))
-        shift = np.array([tx, 0.0, tz])
+    for _ in range(4):  # the supported set and the fit depend on each other
+        supported = _backrest_supported(layout, shift, up_back, height)
+        shift = _fit_shift(layout, supported)
     layout.translate(shift)
-    # thighs rest on the pan too: their soft tissue reaches down to it
+    _rest_thighs_on_pan(layout)
+    after = {c.name for c in _backrest_supported(layout, np.zeros(3), up_back, height)}
+    members, branch = {}, {}
+    shapes = {c.name: c for c in layout.contacts}
+    r_back = _backrest_axes()[2]
+    for name, part, group, _share, half in _PLATE_GROUPS:
+        if part != "backrest":
+            continue
+        members[name] = tuple(m for m in group if m in after)
+        if members[name]:
+            normal = r_back[:, 2]
+            pts = []
+            for m in members[name]:
+                c = shapes[m]
+                pts += [e - normal * c.radius for e in ([c.p0] if c.p1 is None else [c.p0, c.p1])]
+            centre = np.mean(pts, axis=0)
+            centre = centre - normal * float(normal @ centre)
+            branch[name] = _shortest_option(half[0], height, float(up_back @ centre))
+    backs = [c for c in layout.contacts if c.name in after]
+    top = max(backs, key=lambda c: float(up_back @ c.p0))
+    return SeatFit(height, tuple(c.name for c in supported), members, branch, top.name)
+
+
+def _backrest_axes() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(normal, up direction, frame with local z = normal) of the backrest surface."""
+    b = math.radians(BACKREST_ANGLE_DEG)
+    back_normal = np.array([math.cos(b), 0.0, math.sin(b)])
+    up_back = np.array([-math.sin(b), 0.0, math.cos(b)])
+    return back_normal, up_back, np.column_stack([up_back, [0.0, -1.0, 0.0], back_normal])
+
+
+def _fit_shift(layout: OccupantLayout, supported: list) -> np.ndarray:
+    """Translation that makes the occupant just touch pan and backrest (1 mm gap), given the
+    shapes the backrest supports."""
+    a = math.radians(PAN_ANGLE_DEG)
+    n_pan = np.array([-math.sin(a), 0.0, math.cos(a)])
+    n_back = _backrest_axes()[0]
+    g_pan = lowest_along(layout.contacts, n_pan, "pan")
+    g_back = lowest_along(supported, n_back, "backrest")
+    # solve n_pan.t = gap - g_pan, n_back.t = gap - g_back in the sagittal plane
+    m = np.array([[n_pan[0], n_pan[2]], [n_back[0], n_back[2]]])
+    tx, tz = np.linalg.solve(m, np.array([0.001 - g_pan, 0.001 - g_back]))
+    return np.array([tx, 0.0, tz])
+
+
+def _rest_thighs_on_pan(layout: OccupantLayout) -> None:
+    """Thighs rest on the pan too: their soft tissue reaches down to it (1 mm gap)."""
+    a = math.radians(PAN_ANGLE_DEG)
+    n_pan = np.array([-math.sin(a), 0.0, math.cos(a)])
     for c in layout.contacts:
         if c.name.startswith("thigh_"):
             gap = min(float(n_pan @ c.p0), float(n_pan @ c.p1)) - c.radius
@@ -178,11 +270,20 @@ def _fit_occupant(layout: OccupantLayout, support: str) -> None:
             c.p1 = c.p1 - n_pan * (gap - 0.001)
 
 
+def _fit_occupant(layout: OccupantLayout, fit: SeatFit) -> None:
+    """Translate the occupant so that it just touches pan and backrest (1 mm gap), with the
+    backrest supporting the shapes of ``fit``."""
+    supported = [c for c in layout.contacts if c.name in fit.supported]
+    layout.translate(_fit_shift(layout, supported))
+    _rest_thighs_on_pan(layout)
+
+
 def build_scene(config: ModelConfig, tuning: ModelTuning | None = None) -> SceneInfo:
     """Generate the MJCF of the occupant on the seat for ``config``."""
     anthro = Anthropometry(config.body_mass_kg, config.stature_m)
     layout = occupant_layout(anthro, POSTURES[config.posture])
-    _fit_occupant(layout, config.backrest_support)
+    fit = seat_fit(config.posture, config.backrest_support)
+    _fit_occupant(layout, fit)
     if tuning is None:
         tuning = model_tuning(config.posture, config.contact_model, config.backrest_support)
     # the tuning is that of the reference body; this occupant gets dynamically similar joints
@@ -269,7 +370,7 @@ def build_scene(config: ModelConfig, tuning: ModelTuning | None = None) -> Scene
     floor_z = lowest_along(layout.contacts, np.array([0, 0, 1.0]), "floor") - 0.001
     ET.SubElement(floor, "geom", name="floor", type="box", size="0.35 0.35 0.02",
                   pos=_fmt([0.55, 0, floor_z - 0.02]), material="seat")
-    plates = _cushion_plates(layout, config, height, r_pan, r_back, up_back)
+    plates = _cushion_plates(layout, fit, r_pan, r_back, up_back)
     for plate in plates:
         if fe and plate.part == "backrest":
             continue
@@ -364,9 +465,13 @@ def build_scene(config: ModelConfig, tuning: ModelTuning | None = None) -> Scene
             continue
         if rigid:
             mu = 2.0
+        # the friction model follows from the contact model, never from the friction value,
+        # so that contact.friction changes numbers only (0 is frictionless on condim 3)
+        frictional = rigid or part == "floor" or cm == "MB_friction"
+        mu_attr = mu if frictional else 1e-6
         ET.SubElement(contact_el, "pair", name=f"{c.name}-{geom2}", geom1=c.name, geom2=geom2,
-                      condim="3" if mu > 0 else "1",
-                      friction=f"{max(mu, 1e-6):.9g} {max(mu, 1e-6):.9g} 0.005 0.0001 0.0001",
+                      condim="3" if frictional else "1",
+                      friction=f"{mu_attr:.9g} {mu_attr:.9g} 0.005 0.0001 0.0001",
                       solref=RIGID_SOLREF if rigid else CONTACT_SOLREF,
                       solreffriction=RIGID_SOLREF if rigid else FRICTION_SOLREF,
                       solimp=RIGID_SOLIMP if rigid else CONTACT_SOLIMP)
@@ -381,9 +486,7 @@ def build_scene(config: ModelConfig, tuning: ModelTuning | None = None) -> Scene
                                         - np.array([0, 0, th.radius]))
     bl = [c for c in layout.contacts if c.name.startswith("buttock")]
     contact_pts["pelvis"] = ("pelvis", 0.5 * (bl[0].p0 + bl[1].p0) - np.array([0, 0, bl[0].radius]))
-    backs = [c for c in layout.contacts if c.surface == "backrest"
-             and float(up_back @ c.p0) < height - 0.6 * c.radius]
-    top = max(backs, key=lambda c: float(up_back @ c.p0))
+    top = next(c for c in layout.contacts if c.name == fit.back_restraint_shape)
     contact_pts["back"] = ({"sacrum": "pelvis", "lumbar_back": "lumbar"}.get(top.name, "thorax"),
                            top.p0 + 0.0 * top.p1 - back_normal * top.radius
                            if top.p1 is None else 0.5 * (top.p0 + top.p1) - back_normal * top.radius)

@@ -19,7 +19,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Mapping
 
 import mujoco
@@ -27,11 +26,12 @@ import numpy as np
 from mujoco import rollout
 
 from .config import ModelConfig, model_config
-from .control import ModelTuning, model_tuning
+from .control import ModelTuning
 from .errors import SimulationError
 from .interface import (G_STANDARD, INPUT_LIMIT, INPUT_NAMES, OUTPUT_NAMES, SEGMENTS_ALL,
                         SEGMENTS_ROT)
-from .scene import BASE_INERTIA_KG_M2, BASE_MASS_KG, SceneInfo, build_scene
+from .parametric import parametric_model
+from .scene import DRIVE_ACTUATORS, RESTRAINT_POINTS, SEAT_PARTS
 
 SETTLE_S = 12.0
 """Simulated settling time before t = 0 (s)."""
@@ -95,6 +95,21 @@ class _SensorMap:
         return sd[..., self.adr[name]]
 
 
+def restraint_actuators(model: mujoco.MjModel) -> list[tuple[str, int, int]]:
+    """The restraint actuators of a model: (name, seat part index in :data:`SEAT_PARTS`,
+    reference site id), in actuator order. A restraint ``restraint_<point>_<axis>`` acts on
+    the seat part of its point (:data:`~seatmodel.scene.RESTRAINT_POINTS`)."""
+    part_of = dict(RESTRAINT_POINTS)
+    out = []
+    for i in range(model.nu):
+        name = model.actuator(i).name
+        if not name.startswith("restraint_"):
+            continue
+        point = next(p for p in part_of if name.startswith(f"restraint_{p}_"))
+        out.append((name, SEAT_PARTS.index(part_of[point]), int(model.actuator_trnid[i, 1])))
+    return out
+
+
 class OutputMap:
     """Turns sensor records into the contract outputs (vectorised over leading axes).
 
@@ -103,7 +118,7 @@ class OutputMap:
     small matrices, so one row costs a few tens of microseconds.
     """
 
-    def __init__(self, model: mujoco.MjModel, scene: SceneInfo, sd0: np.ndarray) -> None:
+    def __init__(self, model: mujoco.MjModel, sd0: np.ndarray) -> None:
         s = _SensorMap.of(model)
         out_index = {n: i for i, n in enumerate(OUTPUT_NAMES)}
         self.n_out = len(OUTPUT_NAMES)
@@ -134,7 +149,7 @@ class OutputMap:
         self.rot_dst = np.array([[out_index[f"{seg}.r_{ax}"] for ax in "xyz"]
                                  for seg in SEGMENTS_ROT])
         # forces: contact blocks (force, torque, position: world) of pan, backrest, floor
-        parts = scene.seat_parts
+        parts = SEAT_PARTS
         blocks = [s.adr[f"{p}-contact"].start for p in parts]
         self.f_src = np.array([[b + k for k in range(3)] for b in blocks])
         self.t_src = self.f_src + 3
@@ -142,15 +157,21 @@ class OutputMap:
         self.seat_quat = np.arange(s.adr["seat-quat"].start, s.adr["seat-quat"].stop)
         self.seat_pos = np.arange(s.adr["seat-pos"].start, s.adr["seat-pos"].stop)
         # restraints: force on the seat in seat axes = -f * axis; moment with the t = 0 arm
-        # (the site moves mm against a 0.3 m arm: error < 1 %)
-        r_src, fmat, mmat = [], np.zeros((len(parts), 3, len(scene.restraints))), None
+        # (the site moves mm against a 0.3 m arm: error < 1 %). Axis and arm are those of
+        # the seat-fixed reference site in the compiled model (the FMU reads the same fields)
+        self.restraints = restraint_actuators(model)
+        self.r_src = np.array([s.adr[f"{name}-force"].start for name, _, _ in self.restraints],
+                              dtype=int)
+        self.r_part = np.array([part for _, part, _ in self.restraints], dtype=int)
+        self.r_refsite = np.array([site for _, _, site in self.restraints], dtype=int)
+        fmat = np.zeros((len(parts), 3, len(self.restraints)))
         mmat = np.zeros_like(fmat)
-        for j, (name, part, _site, axis, pos0) in enumerate(scene.restraints):
-            r_src.append(s.adr[f"{name}-force"].start)
-            i = parts.index(part)
+        rot = np.empty(9)
+        for j, (_, i, site) in enumerate(self.restraints):
+            mujoco.mju_quat2Mat(rot, model.site_quat[site])
+            axis = rot.reshape(3, 3)[:, 0].copy()
             fmat[i, :, j] = -axis
-            mmat[i, :, j] = np.cross(pos0, -axis)
-        self.r_src = np.array(r_src, dtype=int)
+            mmat[i, :, j] = np.cross(model.site_pos[site], -axis)
         self.r_fmat, self.r_mmat = fmat, mmat
         self.total_f = np.array([out_index[f"seat.F_{ax}"] for ax in "xyz"])
         self.total_m = np.array([out_index[f"seat.M_{ax}"] for ax in "xyz"])
@@ -246,11 +267,13 @@ class Simulator:
                  contact_model: str | None = None, rigid: bool = False,
                  config: ModelConfig | None = None, tuning: ModelTuning | None = None) -> None:
         self.config = config or model_config(parameters, contact_model, rigid=rigid)
-        self.scene = build_scene(self.config, tuning)
-        self.model = mujoco.MjModel.from_xml_string(self.scene.xml)
+        c = self.config
+        self.parametric = parametric_model(c.contact_model, c.posture, c.backrest_support,
+                                           tuning=tuning, rigid=c.rigid)
+        self.xml = self.parametric.xml(c)
+        self.model = mujoco.MjModel.from_xml_string(self.xml)
         self.data = mujoco.MjData(self.model)
-        self._drive = np.array([self.model.actuator(n).id for n in self.scene.drive_actuators])
-        self._gain = np.array([BASE_MASS_KG] * 3 + [BASE_INERTIA_KG_M2] * 3)
+        self._drive = np.array([self.model.actuator(n).id for n in DRIVE_ACTUATORS])
         if not np.array_equal(self._drive, np.arange(6)):
             raise AssertionError("the six drive actuators must come first")
         self._drive_ctrl = self.data.ctrl[:6]  # a view into MuJoCo's control vector
@@ -291,7 +314,7 @@ class Simulator:
         self._ctrl0 = d.ctrl.copy()
         self._state0 = self._get_raw_state()
         self._sd0 = d.sensordata.copy()
-        self.outmap = OutputMap(m, self.scene, self._sd0)
+        self.outmap = OutputMap(m, self._sd0)
 
     def _freeze_setpoints(self) -> None:
         m, d = self.model, self.data
@@ -428,21 +451,6 @@ class Simulator:
     def outputs(self) -> np.ndarray:
         """Current contract outputs, in :data:`OUTPUT_NAMES` order."""
         return self.outmap.outputs_row(self.data.sensordata, self._acc_rows)
-
-
-def make_model(parameters: Mapping[str, object], resources_dir: str | None = None) -> Simulator:
-    """FMU factory: a settled :class:`Simulator` for FMU-named ``parameters``, with the
-    calibrated parameters of the FMU's own copy of the package (``resources_dir``): the
-    copy a process imported first may belong to an FMU directory that is gone (fmpy deletes
-    what it extracted after each ``simulate_fmu``)."""
-    config = model_config(parameters)
-    tuning = None
-    if resources_dir:
-        data = Path(resources_dir) / "seatmodel" / "data" / "calibrated"
-        if data.is_dir():
-            tuning = model_tuning(config.posture, config.contact_model,
-                                  config.backrest_support, data_dir=data)
-    return Simulator(config=config, tuning=tuning)
 
 
 class Result:
