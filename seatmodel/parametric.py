@@ -66,6 +66,12 @@ def features(config: ModelConfig) -> np.ndarray:
                      config.restraint_damping_n_s_per_m, config.timestep_s])
 
 
+def at_defaults(config: ModelConfig) -> bool:
+    """True if every continuous parameter of ``config`` is the contract's default."""
+    return all(getattr(config, attr) == float(PARAMETER_BY_NAME[name].start)
+               for name, attr in _CONTINUOUS.items())
+
+
 def _default_config(contact_model: str, posture: str, support: str, rigid: bool) -> ModelConfig:
     values = {_CONTINUOUS[name]: float(PARAMETER_BY_NAME[name].start) for name in _CONTINUOUS}
     return ModelConfig(contact_model=contact_model, posture=posture, backrest_support=support,

@@ -30,8 +30,8 @@ from .control import ModelTuning
 from .errors import SimulationError
 from .interface import (G_STANDARD, INPUT_LIMIT, INPUT_NAMES, OUTPUT_NAMES, SEGMENTS_ALL,
                         SEGMENTS_ROT)
-from .parametric import parametric_model
-from .scene import DRIVE_ACTUATORS, RESTRAINT_POINTS, SEAT_PARTS
+from .parametric import at_defaults, parametric_model
+from .scene import DRIVE_ACTUATORS, RESTRAINT_POINTS, SEAT_PARTS, build_scene
 
 SETTLE_S = 12.0
 """Simulated settling time before t = 0 (s)."""
@@ -39,8 +39,8 @@ STATE_SPEC = mujoco.mjtState.mjSTATE_INTEGRATION
 SENSOR_LIMIT = 1e6
 """A model whose state is non-finite, or whose acceleration-stage sensor values (segment
 accelerations in m/s2 and rad/s2, contact forces in N ...) exceed this in magnitude at a
-communication point, is reported unstable. The Simulator, :func:`simulate` and the FMU's
-native step path apply exactly this test."""
+communication point, is reported unstable. The Simulator, :func:`simulate` and the native
+FMU (``fmu_src/seated_human``) apply exactly this test."""
 
 
 def _unstable_message(t_s: float) -> str:
@@ -268,9 +268,11 @@ class Simulator:
                  config: ModelConfig | None = None, tuning: ModelTuning | None = None) -> None:
         self.config = config or model_config(parameters, contact_model, rigid=rigid)
         c = self.config
-        self.parametric = parametric_model(c.contact_model, c.posture, c.backrest_support,
-                                           tuning=tuning, rigid=c.rigid)
-        self.xml = self.parametric.xml(c)
+        if at_defaults(c):  # the program's text compiles to this very model (no fit needed)
+            self.xml = build_scene(c, tuning).xml
+        else:
+            self.xml = parametric_model(c.contact_model, c.posture, c.backrest_support,
+                                        tuning=tuning, rigid=c.rigid).xml(c)
         self.model = mujoco.MjModel.from_xml_string(self.xml)
         self.data = mujoco.MjData(self.model)
         self._drive = np.array([self.model.actuator(n).id for n in DRIVE_ACTUATORS])
@@ -278,8 +280,7 @@ class Simulator:
             raise AssertionError("the six drive actuators must come first")
         self._drive_ctrl = self.data.ctrl[:6]  # a view into MuJoCo's control vector
         self._h = float(self.model.opt.timestep)
-        # sensors of the last physics step: one array for the object's life, updated in
-        # place (the FMU's native step path writes it)
+        # sensors of the last physics step: one array for the object's life, updated in place
         self._acc_rows = np.zeros(self.model.nsensordata)
         self._settle()
         self.reset()

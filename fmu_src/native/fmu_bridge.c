@@ -24,12 +24,7 @@
  *     ModelSlave's __init__ gives the start values); fmi2GetFMUstate wraps the object
  *     returned by _get_fmu_state() (a new reference held by the state), fmi2SetFMUstate
  *     passes it to _set_fmu_state(), (de)serialisation uses the class's
- *     _fmu_state_to_bytes / _fmu_state_from_bytes;
- *   - native step path (fmu_kernel.h): if the slave class has _native_kernel(), the bridge
- *     asks it for a kernel after every call that went to Python. While it has one,
- *     fmi2SetReal of inputs, fmi2DoStep of whole physics steps and fmi2GetReal of outputs
- *     and inputs run in C without the GIL (a communication step is the MuJoCo calls and
- *     nothing else); any other call, or one the kernel declines, goes to Python as above.
+ *     _fmu_state_to_bytes / _fmu_state_from_bytes.
  *
  * One process, several FMUs. Each build's slave module has a unique content-hashed name
  * (<script>_<hash>), so two builds never share a module. Packages the slave imports
@@ -55,7 +50,6 @@
  * never released.
  */
 #define _GNU_SOURCE
-#include "fmu_kernel.h"
 #include "fmu_loader.h"
 
 #include <limits.h>
@@ -81,8 +75,7 @@ typedef struct {
         *do_step, *terminate, *get_real, *set_real, *get_integer, *set_integer, *get_boolean,
         *set_boolean, *get_string, *set_string, *get_fmu_state, *set_fmu_state,
         *fmu_state_to_bytes, *fmu_state_from_bytes, *get_log_queue, *status, *category, *msg,
-        *module, *native_kernel, *native_step_failed, *empty_tuple, *empty_str,
-        *format_exception;
+        *module, *empty_tuple, *empty_str, *format_exception;
 } Names;
 static Names N;
 
@@ -115,8 +108,6 @@ static int names_init(void)
     INTERN(category, "category")
     INTERN(msg, "msg")
     INTERN(module, "__module__")
-    INTERN(native_kernel, "_native_kernel")
-    INTERN(native_step_failed, "_native_step_failed")
     INTERN(empty_str, "")
 #undef INTERN
     if (!(n.empty_tuple = py.PyTuple_New(0))) return 0;
@@ -143,9 +134,6 @@ typedef struct {
     char **categories;
     size_t n_categories;
     fmi2Status worst; /* worst status logged during the current call */
-    int has_kernel;   /* the slave class has _native_kernel() */
-    PyObject *kernel_ref;  /* what _native_kernel() returned (keeps the spec alive) */
-    const KernelSpec *k;   /* the native step path, or NULL */
     char name[256];
 } Inst;
 
@@ -361,35 +349,6 @@ static fmi2Status finish(Inst *w, fmi2Status s)
     return s > fmi2Error ? fmi2Error : s;
 }
 
-/* Ask the slave for its native step path (fmu_kernel.h) after a call that went to
-   Python: the mode, the model or the buffers may have changed. GIL held. */
-static void refresh_kernel(Inst *w)
-{
-    if (!w->has_kernel) return;
-    PyObject *r = call(w->slave, N.native_kernel, NULL, 0);
-    const KernelSpec *k = NULL;
-    if (!r) {
-        report_exception(w, "the native step path (_native_kernel)");
-    } else if (r != py.None) {
-        PyObject *addr = (PyTuple_Check(r) && PyTuple_GET_SIZE(r) == 2) ? PyTuple_GET_ITEM(r, 0)
-                                                                         : NULL;
-        k = addr ? (const KernelSpec *)py.PyLong_AsVoidPtr(addr) : NULL;
-        if (py.PyErr_Occurred()) {
-            report_exception(w, "the native step path (_native_kernel)");
-            k = NULL;
-        } else if (!kernel_usable(k)) {
-            inst_logf(w, fmi2Warning, "the slave's native step path does not match this FMU "
-                      "binary (kernel version %d); stepping through Python", KERNEL_VERSION);
-            k = NULL;
-        }
-    }
-    PyObject *old = w->kernel_ref;
-    w->kernel_ref = k ? r : NULL; /* owned */
-    w->k = k;
-    if (!k) DECREF(r);
-    DECREF(old);
-}
-
 /* Enter a call: NULL if the instance is invalid or Python is shutting down. */
 #define ENTER(where)                                                                       \
     Inst *w = inst_of(c);                                                                  \
@@ -401,7 +360,6 @@ static void refresh_kernel(Inst *w)
     (void)where_;
 
 #define LEAVE                                                                              \
-    refresh_kernel(w);                                                                     \
     drain(w);                                                                              \
     py.PyGILState_Release(gil_);                                                           \
     return finish(w, st_);
@@ -606,13 +564,6 @@ EXPORT fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType,
         report_exception(w, err);
         goto done;
     }
-    w->has_kernel = 0;
-    {
-        PyObject *meth = py.PyObject_GetAttr(w->cls, N.native_kernel);
-        if (meth) w->has_kernel = 1;
-        else py.PyErr_Clear();
-        DECREF(meth);
-    }
     /* Messages of __init__: delivered now when debug logging is on or one of them is a
        warning or worse; otherwise (fmi2OK messages only) they stay queued for the next
        call, so a host that enables debug logging right after fmi2Instantiate (ecos with
@@ -645,7 +596,6 @@ EXPORT void fmi2FreeInstance(fmi2Component c)
     if (!py._Py_IsFinalizing()) { /* during interpreter shutdown the objects are leaked */
         PyGILState_STATE gil = py.PyGILState_Ensure();
         drain(w);
-        DECREF(w->kernel_ref);
         DECREF(w->strings);
         DECREF(w->slave);
         DECREF(w->kwargs);
@@ -738,33 +688,11 @@ EXPORT fmi2Status fmi2Reset(fmi2Component c)
     LEAVE
 }
 
-/* The native step left the model unstable: the slave reports it (and enters its error
-   state) as its own do_step would. */
-static fmi2Status native_step_failed(fmi2Component c, double t, double dt)
-{
-    ENTER("fmi2DoStep")
-    PyObject *a[2] = {py.PyFloat_FromDouble(t), py.PyFloat_FromDouble(dt)};
-    if (!(a[0] && a[1]) || !call_void(w, N.native_step_failed, a, 2, where_)) {
-        if (!a[0] || !a[1]) report_exception(w, where_);
-    }
-    st_ = fmi2Error;
-    DECREF(a[0]);
-    DECREF(a[1]);
-    LEAVE
-}
-
 EXPORT fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint,
                              fmi2Real communicationStepSize,
                              fmi2Boolean noSetFMUStatePriorToCurrentPoint)
 {
     (void)noSetFMUStatePriorToCurrentPoint;
-    Inst *wk = inst_of(c);
-    if (wk && wk->k && !py._Py_IsFinalizing()) {
-        int done = kernel_do_step(wk->k, currentCommunicationPoint, communicationStepSize);
-        if (done == 1) return fmi2OK;
-        if (done < 0) return native_step_failed(wk, currentCommunicationPoint,
-                                                communicationStepSize);
-    }
     ENTER("fmi2DoStep")
     PyObject *a[2] = {py.PyFloat_FromDouble(currentCommunicationPoint),
                       py.PyFloat_FromDouble(communicationStepSize)};
@@ -827,9 +755,6 @@ EXPORT fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], si
 {
     const char *fn = "fmi2GetReal";
     CHECK_ARRAYS(value)
-    Inst *wk = inst_of(c);
-    if (wk && wk->k && !py._Py_IsFinalizing() && kernel_get_real(wk->k, vr, nvr, value))
-        return fmi2OK;
     ENTER(fn)
     PyObject *seq = get_values(w, N.get_real, vr, nvr, fn);
     if (!seq) {
@@ -959,9 +884,6 @@ EXPORT fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], si
 {
     const char *fn = "fmi2SetReal";
     CHECK_ARRAYS(value)
-    Inst *wk = inst_of(c);
-    if (wk && wk->k && !py._Py_IsFinalizing() && kernel_set_real(wk->k, vr, nvr, value))
-        return fmi2OK;
     ENTER(fn)
     SET_VALUES(N.set_real, py.PyFloat_FromDouble(value[i]))
     LEAVE

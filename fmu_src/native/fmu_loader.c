@@ -34,6 +34,25 @@
 #include <string.h>
 #include <unistd.h>
 
+/* glibc 2.34 moved dlopen, dlsym and dlerror from libdl.so.2 into libc.so.6, exporting
+ * them there at the new default version GLIBC_2.34 next to the old GLIBC_2.2.5 ones
+ * (kept so that old binaries still load). A library linked against glibc >= 2.34 would
+ * therefore need GLIBC_2.34 and fail to load on older systems, although it uses nothing
+ * newer. The .symver directives below (GNU as manual, "Symver": references to a name the
+ * file does not define are bound to name@version) make these references ask for
+ * GLIBC_2.2.5, the x86_64 version of these functions in every glibc: libc.so.6 provides
+ * it from 2.34 on, libdl.so.2 before (seatmodel.fmu.builder links libdl.so.2 so that it
+ * is loaded there). Both versions are the same function (one address in libc.so.6).
+ * With the pins the binary needs no glibc symbol version newer than GLIBC_2.27, the
+ * newest that libmujoco needs (tests/fmu/test_build.py checks it). pthread_mutex_lock
+ * and pthread_mutex_unlock need no pin: libc.so.6 has always exported them at
+ * GLIBC_2.2.5. */
+#if defined(__GLIBC__) && defined(__x86_64__)
+__asm__(".symver dlopen,dlopen@GLIBC_2.2.5");
+__asm__(".symver dlsym,dlsym@GLIBC_2.2.5");
+__asm__(".symver dlerror,dlerror@GLIBC_2.2.5");
+#endif
+
 #define ENV_PYTHON "SEATMODEL_FMU_PYTHON"
 #define INTERPRETER_FILE "python_interpreter.txt"
 

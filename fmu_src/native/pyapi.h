@@ -49,7 +49,6 @@
     X(PyLong_FromUnsignedLong)                                                             \
     X(PyLong_FromLong)                                                                     \
     X(PyLong_AsLong)                                                                       \
-    X(PyLong_AsVoidPtr)                                                                    \
     X(PyFloat_FromDouble)                                                                  \
     X(PyFloat_AsDouble)                                                                    \
     X(PyBool_FromLong)                                                                     \

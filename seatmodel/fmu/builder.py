@@ -11,9 +11,8 @@ out or gets wrong for native hosts:
 - ``modelDescription.xml`` is replaced by :func:`~seatmodel.fmu.model_description.
   write_model_description` output (units, enumerations, InitialUnknowns, capabilities);
 - ``binaries/linux64/<id>.so`` is the FMU's only binary: our FMI 2.0 co-simulation
-  bridge (``fmu_src/native/fmu_loader.c`` + ``fmu_bridge.c`` + ``fmu_kernel.c``, compiled
-  here with gcc), which finds or starts CPython and calls the slave object through the
-  CPython C API (and steps a MuJoCo slave in C, see ``fmu_kernel.h``).
+  bridge (``fmu_src/native/fmu_loader.c`` + ``fmu_bridge.c``, compiled here with gcc),
+  which finds or starts CPython and calls the slave object through the CPython C API.
   pythonfmu's C++ library is not shipped (its 0.7.0 release corrupts the Python heap
   when several instances share a process); pythonfmu's Python package stays the slave's
   base class and is embedded in ``resources/pythonfmu/`` by its ``FmuBuilder``. Only
@@ -33,7 +32,6 @@ import datetime
 import hashlib
 import importlib.metadata
 import os
-import shutil
 import subprocess
 import sys
 import sysconfig
@@ -87,9 +85,9 @@ def _python_build_info() -> tuple[str, Path]:
     return include, lib
 
 
-NATIVE_SOURCES: tuple[str, ...] = ("fmu_loader.c", "fmu_bridge.c", "fmu_kernel.c")
+NATIVE_SOURCES: tuple[str, ...] = ("fmu_loader.c", "fmu_bridge.c")
 """C files of the FMU binary (in ``fmu_src/native``; headers ``fmu_loader.h``, ``pyapi.h``,
-``fmi2_abi.h``, ``fmu_kernel.h``)."""
+``fmi2_abi.h``)."""
 
 
 ADOPT_PREAMBLE = '''
@@ -141,11 +139,17 @@ def compile_loader(out_file: Path, *, cc: str = "gcc") -> Path:
     Uses the running interpreter's ``Python.h`` (types and symbol-free macros only: the
     CPython API is looked up at run time, nothing is linked from libpython). Raises
     :class:`~seatmodel.errors.FmuError` with the compiler output.
+
+    ``libdl.so.2`` is linked by file name and kept as a dependency even though glibc
+    >= 2.34 has dlopen/dlsym in libc (there ``libdl.so.2`` is an empty stub and ``-ldl``
+    finds only an empty ``libdl.a``): ``fmu_loader.c`` binds them at version GLIBC_2.2.5,
+    which a glibc older than 2.34 provides in ``libdl.so.2`` only.
     """
     include, _ = _python_build_info()
     srcs = [str(NATIVE_DIR / name) for name in NATIVE_SOURCES]
     cmd = [cc, "-O2", "-Wall", "-fPIC", "-shared", "-fvisibility=hidden", f"-I{include}",
-           f"-I{NATIVE_DIR}", "-o", str(out_file), *srcs, "-ldl", "-lpthread", "-lm"]
+           f"-I{NATIVE_DIR}", "-o", str(out_file), *srcs,
+           "-Wl,--push-state,--no-as-needed", "-l:libdl.so.2", "-Wl,--pop-state", "-lpthread"]
     res = subprocess.run(cmd, capture_output=True, text=True)
     if res.returncode != 0:
         raise FmuError(f"compiling the FMU loader failed ({' '.join(cmd)}):\n{res.stderr}")

@@ -21,21 +21,12 @@ of this class lets an exception escape: every problem is logged at status ``fmi2
 bridge passes each message to the host's logger (as ``"%s"``, never as a format string) and
 returns ``fmi2Error`` from the FMI call during which an error was logged; an exception that
 escapes anyway also becomes ``fmi2Error`` with its traceback logged, never a crash.
-
-Native step path. A subclass may also name ``native_program`` (callable ``model ->
-(KernelProgram, objects to keep alive)``, see :mod:`seatmodel.fmu.native`). While the
-instance is stepping, the bridge then sets inputs, advances whole physics steps and reads
-outputs in C, in this object's own buffers (``_inputs``, ``_out_buf``), and passes every
-other call, and every unusual one (other step sizes, wrong time, non-finite values), to
-the methods below, which behave as without it. ``SEATMODEL_FMU_NATIVE=0`` turns it off.
 """
 
 from __future__ import annotations
 
-import ctypes
 import json
 import math
-import os
 import struct
 from pathlib import Path
 from typing import Any, Callable, ClassVar, Mapping, Protocol, Sequence
@@ -46,14 +37,10 @@ from pythonfmu.enums import Fmi2Status
 
 from seatmodel.interface import Variable
 
-__all__ = ["ENV_NATIVE", "ModelSlave", "SteppableModel", "STATE_MAGIC"]
+__all__ = ["ModelSlave", "SteppableModel", "STATE_MAGIC"]
 
 STATE_MAGIC = b"SMFMUST1"
 """First bytes of a serialized FMU state of a :class:`ModelSlave`."""
-
-ENV_NATIVE = "SEATMODEL_FMU_NATIVE"
-"""Environment variable: ``0`` makes every FMI call go through Python (no native step
-path); for diagnosis, the numbers do not change."""
 
 #: Relative / absolute tolerance (s) of the communication-point check in ``do_step``.
 TIME_RTOL = 1e-9
@@ -104,7 +91,6 @@ class ModelSlave(Fmi2Slave):
 
     variables: ClassVar[tuple[Variable, ...]] = ()
     model_factory: ClassVar[Callable[[dict[str, float | int], str], SteppableModel] | None] = None
-    native_program: ClassVar[Callable[[SteppableModel], tuple[Any, Any]] | None] = None
     enumerations: ClassVar[Mapping[str, Sequence[tuple[str, str]]]] = {}
 
     def __init__(self, **kwargs: Any) -> None:
@@ -136,28 +122,15 @@ class ModelSlave(Fmi2Slave):
             else:
                 raise TypeError(f"variable {v.name!r}: unsupported causality {v.causality!r}")
             self._register(i, v)
-        # vr -> position among the outputs / inputs, -1 otherwise (fast paths)
-        self._out_pos = np.full(len(table), -1, dtype=np.int64)
+        # vr -> position among the outputs, -1 for inputs and parameters (get_real fast path)
+        self._out_pos = np.full(len(table), -1, dtype=np.intp)
         for k, i in enumerate(self._outputs_idx):
             self._out_pos[i] = k
-        self._in_pos = np.full(len(table), -1, dtype=np.int64)
-        self._in_min = np.full(len(self._inputs_idx), -np.inf)
-        self._in_max = np.full(len(self._inputs_idx), np.inf)
-        for k, i in enumerate(self._inputs_idx):
-            self._in_pos[i] = k
-            if table[i].min is not None:
-                self._in_min[k] = table[i].min
-            if table[i].max is not None:
-                self._in_max[k] = table[i].max
-        # outputs of the current state: valid while _out_valid[0] == 1 (shared, like
-        # _inputs, with the FMU binary's native step path)
-        self._out_buf = np.zeros(len(self._outputs_idx))
-        self._out_valid = np.zeros(1, dtype=np.int64)
-        self._kernel: tuple[Any, ...] | None = None
         self._mode = _INSTANTIATED
         self._start_time = 0.0
         self._model: SteppableModel | None = None
         self._model_params: dict[str, float | int] = {}
+        self._outputs_cache: np.ndarray | None = None  # outputs of the current state
         import seatmodel  # noqa: PLC0415 - only to report where it was imported from
         import sys  # noqa: PLC0415
 
@@ -207,7 +180,7 @@ class ModelSlave(Fmi2Slave):
             self._fail(f"{self.instance_name}: outputs are computed when the FMU leaves "
                        "initialization mode (call fmi2ExitInitializationMode first)")
             return None
-        if not self._out_valid[0]:
+        if self._outputs_cache is None:
             y = np.asarray(self._model.outputs(), dtype=np.float64)
             if y.shape != (len(self._outputs_idx),):
                 self._fail(f"model returned {y.shape} outputs, expected "
@@ -219,9 +192,8 @@ class ModelSlave(Fmi2Slave):
                 self._fail(f"non-finite model outputs at t = {self._model.time!r} s: "
                            f"{', '.join(bad)}; the model went unstable")
                 self._mode = _ERROR
-            self._out_buf[:] = y
-            self._out_valid[0] = 1
-        return self._out_buf
+            self._outputs_cache = y
+        return self._outputs_cache
 
     def _set_value(self, vr: int, value: float | int) -> bool:
         v = self._table[vr]
@@ -369,7 +341,7 @@ class ModelSlave(Fmi2Slave):
             return
         self._model = model
         self._model_params = dict(self._params)
-        self._out_valid[0] = 0
+        self._outputs_cache = None
         self._mode = _STEP
 
     def do_step(self, current_time: float, step_size: float) -> bool:
@@ -400,7 +372,7 @@ class ModelSlave(Fmi2Slave):
         if not np.all(np.isfinite(self._inputs)):
             self._fail("fmi2DoStep: non-finite inputs")
             return False
-        self._out_valid[0] = 0
+        self._outputs_cache = None
         try:
             self._model.advance(self._inputs.copy(), h)
         except ValueError as exc:
@@ -416,54 +388,6 @@ class ModelSlave(Fmi2Slave):
 
     def terminate(self) -> None:
         self._mode = _TERMINATED
-
-    # ------------------------------------------------------------------ native path
-    # The FMU binary (fmu_src/native/fmu_kernel.h) calls _native_kernel() after every
-    # call that went through Python; while it gets a kernel, it sets inputs, steps and
-    # reads outputs itself, in this object's buffers, and hands everything unusual back
-    # to the methods above.
-    def _native_kernel(self) -> tuple[int, Any] | None:
-        """``(address of a KernelSpec, objects it needs)`` while stepping a model that has
-        a native program, else None. Never raises (a failure logs a warning: the FMU
-        then steps through Python)."""
-        make = type(self).native_program
-        if (make is None or self._mode != _STEP or self._model is None
-                or os.environ.get(ENV_NATIVE, "1").strip() == "0"):
-            self._kernel = None
-            return None
-        try:
-            key = (id(self._model), self._start_time)
-            if self._kernel is None or self._kernel[0] != key:
-                from seatmodel.fmu.native import kernel_spec  # noqa: PLC0415
-
-                program, keep = make(self._model)
-                spec = kernel_spec(program, start_time=self._start_time, time_rtol=TIME_RTOL,
-                                   time_atol=TIME_ATOL, in_pos=self._in_pos,
-                                   out_pos=self._out_pos, inputs=self._inputs,
-                                   input_min=self._in_min, input_max=self._in_max,
-                                   out=self._out_buf, out_valid=self._out_valid)
-                shared = (self._in_pos, self._out_pos, self._inputs, self._in_min,
-                          self._in_max, self._out_buf, self._out_valid)
-                self._kernel = (key, ctypes.addressof(spec), (spec, program, keep, shared))
-                self.log(f"{self.instance_name}: native step path on (whole physics steps, "
-                         "inputs and outputs are handled in the FMU binary)", Fmi2Status.ok)
-            return self._kernel[1], self._kernel[2]
-        except Exception as exc:  # noqa: BLE001 - never into the bridge
-            self.log(f"native step path unavailable ({exc!r}); stepping through Python",
-                     Fmi2Status.warning)
-            self._kernel = None
-            return None
-
-    def _native_step_failed(self, current_time: float, step_size: float) -> None:
-        """The native path stepped to an invalid state: report it as ``do_step`` does."""
-        self._out_valid[0] = 0
-        self._mode = _ERROR
-        try:
-            self._model.check()
-            problem = "the model went unstable"
-        except Exception as exc:  # noqa: BLE001
-            problem = f"{type(exc).__name__}: {exc}"
-        self._fail(f"fmi2DoStep(t={current_time!r} s, h={step_size!r} s) failed: {problem}")
 
     # ------------------------------------------------------------------ FMU state
     # pythonfmu: _get_fmu_state() -> object held by the host, _set_fmu_state(object),
@@ -518,7 +442,7 @@ class ModelSlave(Fmi2Slave):
             self._inputs[:] = [float.fromhex(x) for x in book["inputs"]]
             self._start_time = float.fromhex(book["start_time"])
             self._mode = book["mode"]
-            self._out_valid[0] = 0
+            self._outputs_cache = None
         except Exception as exc:  # noqa: BLE001
             self._fail(f"fmi2SetFMUstate failed: {exc!r}")
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import importlib.metadata
+import re
 import shutil
 import subprocess
 import sys
@@ -71,6 +72,26 @@ def test_loader_links_no_python_symbols(toy_dir):
     # the CPython API is looked up at run time: its names are strings in the binary
     assert b"PyGILState_Ensure" in loader.read_bytes()
     assert not (toy_dir / "binaries" / "linux64" / "ToyOscillator_pythonfmu.so").exists()
+
+
+def test_loader_needs_no_glibc_newer_than_2_27(toy_dir):
+    """dlopen/dlsym/dlerror are pinned to GLIBC_2.2.5 (fmu_loader.c): linked on glibc
+    >= 2.34 they would otherwise need GLIBC_2.34."""
+    if shutil.which("objdump") is None:
+        pytest.skip("objdump not available")
+    loader = toy_dir / "binaries" / "linux64" / "ToyOscillator.so"
+    table = subprocess.run(["objdump", "-T", str(loader)], capture_output=True, text=True,
+                           check=True).stdout
+    versions = {}
+    for line in table.splitlines():
+        m = re.search(r"\(?GLIBC_([0-9.]+)\)?\s+(\S+)$", line)
+        if m:
+            versions[m.group(2)] = tuple(int(x) for x in m.group(1).split("."))
+    assert versions.get("dlopen") == (2, 2, 5), versions
+    assert {name: v for name, v in versions.items() if v > (2, 27)} == {}
+    needed = subprocess.run(["objdump", "-p", str(loader)], capture_output=True, text=True,
+                            check=True).stdout
+    assert "libdl.so.2" in needed  # where a glibc older than 2.34 has dlopen@GLIBC_2.2.5
 
 
 def test_same_sources_give_same_guid_and_module(toy_fmu, tmp_path):
