@@ -2,10 +2,10 @@
 
     python build_fmu.py [--out DIR]      (default DIR: build/fmu)
 
-Each FMU carries its own copy of the ``seatmodel`` package in ``resources/`` and a native
-loader, so it runs in fmpy and in native hosts (ecos, OMSimulator, Simulink, a C host);
-the host machine needs the Python recorded in ``resources/python_interpreter.txt`` (or one
-named by ``SEATMODEL_FMU_PYTHON``) with the packages of ``resources/requirements.txt``.
+SeatedHuman.fmu is native: a C library over libmujoco (both in ``binaries/linux64/``) and the
+model's data in ``resources/models/``; it needs no Python on the host. VehicleRide.fmu is a
+pythonfmu slave behind the project's C bridge: it carries its own copy of the ``seatmodel``
+package and needs the Python recorded in ``resources/python_interpreter.txt``.
 """
 
 from __future__ import annotations
@@ -22,18 +22,14 @@ def build_all(out_dir: Path) -> list[Path]:
     sys.path.insert(0, str(REPO))
     import seatmodel
     from seatmodel.fmu.builder import build_fmu
-    from seatmodel.interface import ENUMERATIONS, SEATED_HUMAN_VARIABLES, UNITS
+    from seatmodel.fmu.seated_human import build_seated_human
     from seatmodel.vehicles.variables import (VEHICLE_ENUMERATIONS, VEHICLE_UNITS,
                                               VEHICLE_VARIABLES)
 
-    common = dict(out_dir=out_dir, project_files=[REPO / "seatmodel"],
-                  version=seatmodel.__version__, author="seatmodel developers",
-                  license="MIT",
-                  default_experiment={"startTime": 0.0, "stopTime": 35.0, "stepSize": 0.001})
-    human = build_fmu(REPO / "fmu_src" / "SeatedHuman.py", model_identifier="SeatedHuman",
-                      variables=SEATED_HUMAN_VARIABLES, enumerations=ENUMERATIONS,
-                      units=UNITS, description="Seated human vibration model (EHM) on a car "
-                      "seat with three backrest contact models", **common)
+    meta = dict(version=seatmodel.__version__, author="seatmodel developers", license="MIT",
+                default_experiment={"startTime": 0.0, "stopTime": 35.0, "stepSize": 0.001})
+    common = dict(out_dir=out_dir, project_files=[REPO / "seatmodel"], **meta)
+    human = build_seated_human(out_dir, **meta)
     vehicle = build_fmu(REPO / "fmu_src" / "VehicleRide.py", model_identifier="VehicleRide",
                         variables=VEHICLE_VARIABLES, enumerations=VEHICLE_ENUMERATIONS,
                         units=VEHICLE_UNITS, description="7-DOF full-car ride model on an "

@@ -1,0 +1,92 @@
+/* The model side of the SeatedHuman FMU: what the generic FMI 2.0 glue (fmi2_glue.c)
+ * calls. Implemented in seated_human.c over libmujoco; no Python anywhere.
+ *
+ * Units: times in s, inputs in m/s2 and rad/s2, outputs as in modelDescription.xml.
+ * Parameters are passed as one array of SM_N_PARAMETERS doubles in variable-table order
+ * (config.h, SM_PAR_*); enumeration parameters hold their 1-based item value.
+ *
+ * Every function that calls into MuJoCo installs MuJoCo's thread-local log handler for the
+ * duration of the call: a MuJoCo error jumps back and is returned as SM_MUJOCO_ERROR with
+ * MuJoCo's message in `err`, a MuJoCo warning goes to `log` (never to stderr or a file).
+ * The previous thread-local handler is restored before returning.
+ */
+#ifndef SEATMODEL_MODEL_H
+#define SEATMODEL_MODEL_H
+
+#include <stddef.h>
+
+#include "config.h"
+
+/* Results of the model functions. */
+enum {
+    SM_OK = 0,
+    SM_FAILED = 1,        /* a problem described in err (files, parameters, settling) */
+    SM_UNSTABLE = 2,      /* doStep: the state went non-finite or beyond SM_SENSOR_LIMIT */
+    SM_MUJOCO_ERROR = 3,  /* MuJoCo reported an error (message in err) */
+};
+
+#define SM_ERR_LEN 2048 /* size of the err buffers passed to the model */
+
+/* Where the model sends warnings (status as fmi2Status: 1 = fmi2Warning). */
+typedef struct {
+    void (*log)(void *ctx, int status, const char *text);
+    void *ctx;
+} SmLog;
+
+typedef struct SmModel SmModel;
+
+/* Compile the occupant for `params` from <resources>/models and bring it to the settled
+ * state at t = 0 with zero input: the shipped <base>.settled when all continuous parameters
+ * equal their start values, else settled here (Simulator._settle). NULL on failure. */
+SmModel *sm_model_new(const char *resources, const double *params, const SmLog *log,
+                      char *err, size_t n_err, int *code);
+
+/* Like sm_model_new, but the settled block (state at t = 0, ctrl0, bias, sd0) is taken
+ * from a model state written by sm_model_get_state: no settling. */
+SmModel *sm_model_from_state(const char *resources, const double *params, const void *state,
+                             size_t size, const SmLog *log, char *err, size_t n_err, int *code);
+
+void sm_model_free(SmModel *sm);
+
+/* The parameters the model was compiled for (SM_N_PARAMETERS values). */
+const double *sm_model_params(const SmModel *sm);
+
+/* The MJCF text the model was compiled from. */
+const char *sm_model_xml(const SmModel *sm);
+
+/* "<base>.xml, settled state from ...": for the log. */
+const char *sm_model_origin(const SmModel *sm);
+
+/* Back to the settled state at t = 0 (Simulator.reset). */
+int sm_model_reset(SmModel *sm, const SmLog *log, char *err, size_t n_err);
+
+/* Model time since t = 0 (s). */
+double sm_model_time(const SmModel *sm);
+
+/* Hold `inputs` (SM_N_INPUTS values) for dt s (Simulator.advance, then Simulator.check).
+ * The state is advanced also when SM_UNSTABLE is returned; err then names the time. */
+int sm_model_step(SmModel *sm, const double *inputs, double dt, const SmLog *log, char *err,
+                  size_t n_err);
+
+/* The SM_N_OUTPUTS contract outputs of the current state (OutputMap.outputs_row). */
+void sm_model_outputs(const SmModel *sm, double *out);
+
+/* Model state: see seated_human.c for the layout (mjSTATE_INTEGRATION, the last step's
+ * sensors, the settled block). */
+size_t sm_model_state_size(const SmModel *sm);
+int sm_model_get_state(SmModel *sm, void *buf, size_t size, const SmLog *log, char *err,
+                       size_t n_err);
+int sm_model_set_state(SmModel *sm, const void *buf, size_t size, const SmLog *log, char *err,
+                       size_t n_err);
+
+/* mj_saveModel of the compiled model to `path`. */
+int sm_model_save(SmModel *sm, const char *path, const SmLog *log, char *err, size_t n_err);
+
+/* Test hook: mju_warning, then mju_error inside the guarded section (returns
+ * SM_MUJOCO_ERROR; the warning goes to log). */
+int sm_provoke_mujoco_error(const SmLog *log, char *err, size_t n_err);
+
+/* "MuJoCo <version>" of the libmujoco in use. */
+const char *sm_mujoco_version(void);
+
+#endif

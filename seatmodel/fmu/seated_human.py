@@ -1,0 +1,89 @@
+"""Build the native SeatedHuman.fmu: a C library over libmujoco and the model's data.
+
+:func:`build_seated_human` compiles ``fmu_src/seated_human`` (see
+:func:`seatmodel.fmu.native_build.compile_seated_human`), writes the model files of every
+enumeration combination (:func:`seatmodel.fmu.model_files.write_model_files`) and the
+``modelDescription.xml`` of the contract's variable table, zips them into an FMU and
+validates it with fmpy. The FMU holds no Python: ``resources/`` is data only.
+"""
+
+from __future__ import annotations
+
+import datetime
+import hashlib
+import os
+import tempfile
+import uuid
+import zipfile
+from pathlib import Path
+from typing import Mapping
+
+from seatmodel.errors import FmuError
+from seatmodel.fmu.model_description import write_model_description
+from seatmodel.interface import ENUMERATIONS, SEATED_HUMAN_VARIABLES, UNITS
+
+__all__ = ["MODEL_IDENTIFIER", "build_seated_human"]
+
+MODEL_IDENTIFIER = "SeatedHuman"
+_EPOCH = datetime.datetime(2000, 1, 1, tzinfo=datetime.timezone.utc)  # date of the GUID probe
+DESCRIPTION = ("Seated human vibration model (EHM) on a car seat with three backrest contact "
+               "models")
+
+
+def _zip_entry(zout: zipfile.ZipFile, name: str, data: bytes, executable: bool = False) -> None:
+    info = zipfile.ZipInfo(name, date_time=(2020, 1, 1, 0, 0, 0))
+    info.compress_type = zipfile.ZIP_DEFLATED
+    info.external_attr = (0o100755 if executable else 0o100644) << 16
+    zout.writestr(info, data)
+
+
+def build_seated_human(out_dir: Path, *, version: str | None = None, author: str | None = None,
+                       license: str | None = None,  # noqa: A002 - FMI attribute name
+                       default_experiment: Mapping[str, float] | None = None,
+                       validate: bool = True) -> Path:
+    """Build ``out_dir/SeatedHuman.fmu`` and return its path.
+
+    Raises :class:`~seatmodel.errors.FmuError` if compiling or fmpy's validation fails.
+    """
+    from seatmodel.fmu.model_files import write_model_files  # noqa: PLC0415
+    from seatmodel.fmu.native_build import compile_seated_human  # noqa: PLC0415
+
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    final = out_dir / f"{MODEL_IDENTIFIER}.fmu"
+    with tempfile.TemporaryDirectory(prefix="seatmodel_native_") as tmp:
+        tmp = Path(tmp)
+        binaries = compile_seated_human(tmp / "build")
+        models = tmp / "resources" / "models"
+        model_files = write_model_files(models)
+        # same binaries, data and variable table -> same GUID
+        h = hashlib.sha256()
+        for path in [*binaries, *sorted(model_files)]:
+            h.update(path.name.encode())
+            h.update(path.read_bytes())
+        md_args = dict(model_identifier=MODEL_IDENTIFIER, model_name=MODEL_IDENTIFIER,
+                       description=DESCRIPTION, default_experiment=default_experiment,
+                       version=version, author=author, license=license,
+                       generation_tool="seatmodel.fmu.seated_human (native, libmujoco)")
+        probe = write_model_description(SEATED_HUMAN_VARIABLES, ENUMERATIONS, UNITS,
+                                        guid="{}", generation_date=_EPOCH, **md_args)
+        h.update(probe.encode())
+        guid = "{" + str(uuid.UUID(h.hexdigest()[:32])) + "}"
+        xml = write_model_description(SEATED_HUMAN_VARIABLES, ENUMERATIONS, UNITS, guid=guid,
+                                      **md_args)
+        part = final.with_suffix(".fmu.part")
+        with zipfile.ZipFile(part, "w") as zout:
+            _zip_entry(zout, "modelDescription.xml", xml.encode("utf-8"))
+            for path in binaries:
+                _zip_entry(zout, f"binaries/linux64/{path.name}", path.read_bytes(),
+                           executable=True)
+            for path in sorted(model_files):
+                _zip_entry(zout, f"resources/models/{path.name}", path.read_bytes())
+        os.replace(part, final)
+    if validate:
+        from fmpy.validation import validate_fmu  # noqa: PLC0415
+
+        problems = validate_fmu(str(final))
+        if problems:
+            raise FmuError(f"{final} fails fmpy validation:\n  " + "\n  ".join(problems))
+    return final
