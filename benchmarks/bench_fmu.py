@@ -1,16 +1,22 @@
-"""Cost of SeatedHuman.fmu per 1 ms communication step through fmpy's FMU2Slave,
-against seatmodel.simulate for the same run.
+"""Cost of the native SeatedHuman.fmu per 1 ms communication step, against a bare mj_step loop
+of the same model in the same run, and its start-up cost.
 
     python benchmarks/bench_fmu.py [--fmu build/fmu/SeatedHuman.fmu] [--seconds 35]
 
-The FMU loop is what a co-simulation master does each step: setReal of the six seat inputs,
-doStep(1 ms), getReal of all outputs (and, separately, of 12 outputs). It runs in fmpy's
-``FMU2Slave`` (Python master: its convenience methods, and its raw ``fmi2*`` functions with
-arrays built once) and in ``benchmarks/fmu_c_host.c`` (a plain C master,
-as a native tool would drive it; compiled here with gcc, skipped without it). The baseline
-is ``seatmodel.simulate`` of the same input in the same run. Printed: microseconds per step,
-ratio, and real-time factors (35 s: the seed paper's case). Minimum of ``--repeat`` runs.
-Not a test: no bound is asserted.
+Per contact model:
+- ``C host``: ``benchmarks/fmu_c_host.c``, a plain C master as a native tool drives the FMU:
+  fmi2SetReal of the six seat inputs, fmi2DoStep(1 ms), fmi2GetReal of all 72 outputs;
+- ``bare``: ``benchmarks/bare_step.c``, the same MJCF and settled state stepped with mj_step
+  and the same controls, with no FMI, outputs or checks (the baseline);
+- ``fmpy raw``: the same loop through fmpy's FMU2Slave raw ``fmi2*`` functions, arrays
+  built once (a Python master that cares about speed);
+- ``init``: fmi2Instantiate to fmi2ExitInitializationMode in the C host, for the default
+  occupant (shipped settled state) and for a 90 kg one (settled in the binary), also as a
+  multiple of 1,000 communication steps.
+
+Both C programs are compiled here with gcc against the mujoco wheel's libmujoco. Printed:
+microseconds per step (real-time factor), ratios; minimum of ``--repeat`` runs. Not a test:
+no bound is asserted.
 """
 
 from __future__ import annotations
@@ -21,149 +27,131 @@ import shutil
 import subprocess
 import tempfile
 import time
-from contextlib import contextmanager
 from pathlib import Path
 
+import mujoco
 import numpy as np
 from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave, fmi2Real, fmi2ValueReference
 
 from seatmodel.excitation import lab_input, random_noise
+from seatmodel.fmu.model_files import settled_state
 from seatmodel.interface import INPUT_NAMES, enum_value
-from seatmodel.simulator import simulate
-
-
-@contextmanager
-def started(path: str, contact_model: str, name: str):
-    """An initialised FMU2Slave of ``path`` and its value references (name -> vr, outputs),
-    freed and its extraction removed afterwards."""
-    md = read_model_description(path)
-    vr = {v.name: v.valueReference for v in md.modelVariables}
-    outs = [v.valueReference for v in md.modelVariables if v.causality == "output"]
-    d = extract(path)
-    fmu = FMU2Slave(guid=md.guid, unzipDirectory=d, modelIdentifier="SeatedHuman",
-                    instanceName=name)
-    try:
-        fmu.instantiate()
-        fmu.setupExperiment(startTime=0.0)
-        fmu.enterInitializationMode()
-        fmu.setInteger([vr["contact_model"]], [enum_value("ContactModel", contact_model)])
-        fmu.exitInitializationMode()
-        yield fmu, vr, outs
-        fmu.terminate()
-    finally:
-        fmu.freeInstance()
-        shutil.rmtree(d, ignore_errors=True)
-
-
-def fmu_loop_us(path: str, contact_model: str, acc: np.ndarray, n_outputs: int | None) -> float:
-    with started(path, contact_model, "bench") as (fmu, vr, outs):
-        outs = outs if n_outputs is None else outs[:n_outputs]
-        ins = [vr[n] for n in INPUT_NAMES]
-        rows = acc.tolist()
-        t0 = time.perf_counter()
-        for k in range(len(rows) - 1):
-            fmu.setReal(ins, rows[k])
-            fmu.doStep(k * 1e-3, 1e-3)
-            fmu.getReal(outs)
-        return (time.perf_counter() - t0) / (len(rows) - 1) * 1e6
-
+from seatmodel.simulator import Simulator
 
 HERE = Path(__file__).resolve().parent
 NATIVE = HERE.parent / "fmu_src" / "native"
+MUJOCO = Path(mujoco.__file__).parent
 
 
-def compile_c_host(out_dir: Path) -> Path | None:
-    """Compile ``fmu_c_host.c``; None when gcc is missing."""
-    if shutil.which("gcc") is None:
-        return None
-    exe = out_dir / "fmu_c_host"
-    subprocess.run(["gcc", "-O2", "-Wall", f"-I{NATIVE}", "-o", str(exe),
+def compile_hosts(out_dir: Path) -> tuple[Path, Path]:
+    """Compile ``fmu_c_host.c`` and ``bare_step.c``."""
+    host, bare = out_dir / "fmu_c_host", out_dir / "bare_step"
+    subprocess.run(["gcc", "-O2", "-Wall", f"-I{NATIVE}", "-o", str(host),
                     str(HERE / "fmu_c_host.c"), "-ldl"], check=True)
-    return exe
+    lib = next(MUJOCO.glob("libmujoco.so*"))
+    subprocess.run(["gcc", "-O2", "-Wall", f"-I{MUJOCO / 'include'}", "-o", str(bare),
+                    str(HERE / "bare_step.c"), str(lib), f"-Wl,-rpath,{MUJOCO}"], check=True)
+    return host, bare
 
 
-def c_host_us(exe: Path, path: str, contact_model: str, acc: np.ndarray,
-              work: Path) -> float:
-    md = read_model_description(path)
+def c_host(exe: Path, unzip_dir: str, contact_model: str, inputs: Path, n: int,
+           parameter: tuple[int, float] | None = None) -> tuple[float, float]:
+    """(init us, us per step) of the FMU in the C host."""
+    md = read_model_description(unzip_dir)
     vr = {v.name: v.valueReference for v in md.modelVariables}
     outs = [v.valueReference for v in md.modelVariables if v.causality == "output"]
-    d = extract(path)
-    inputs = work / "inputs.f64"
-    np.ascontiguousarray(acc[:-1], dtype="<f8").tofile(inputs)
-    try:
-        res = subprocess.run([str(exe), d, str(enum_value("ContactModel", contact_model)),
-                              str(inputs), str(len(acc) - 1), "0.001",
-                              str(vr["contact_model"]), *(str(vr[n]) for n in INPUT_NAMES),
-                              *(str(o) for o in outs)],
-                             capture_output=True, text=True, check=True)
-    finally:
-        shutil.rmtree(d, ignore_errors=True)
+    extra = ["-r", str(parameter[0]), repr(parameter[1])] if parameter else []
+    res = subprocess.run([str(exe), *extra, unzip_dir,
+                          str(enum_value("ContactModel", contact_model)), str(inputs), str(n),
+                          "0.001", str(vr["contact_model"]), *(str(vr[k]) for k in INPUT_NAMES),
+                          *(str(o) for o in outs)], capture_output=True, text=True, check=True)
+    values = dict(line.split()[:2] for line in res.stdout.splitlines() if line.strip())
+    return float(values["init_us"]), float(values["us_per_step"])
+
+
+def bare_us(exe: Path, contact_model: str, inputs: Path, n: int, work: Path) -> float:
+    sim = Simulator({"contact_model": contact_model})
+    xml, state = work / f"{contact_model}.xml", work / f"{contact_model}.state"
+    xml.write_text(sim.xml)
+    raw = settled_state(sim)
+    nstate = (len(raw) - 32) // 8 - sim.model.nu - 6 - sim.model.nsensordata
+    values = np.frombuffer(raw[32:], dtype="<f8")
+    values[:nstate + sim.model.nu + 6].tofile(state)
+    res = subprocess.run([str(exe), str(xml), str(state), str(inputs), str(n), "1"],
+                         capture_output=True, text=True, check=True)
     return float(res.stdout.split("us_per_step")[1].split()[0])
 
 
-def fmu_raw_loop_us(path: str, contact_model: str, acc: np.ndarray) -> float:
-    """The same loop through FMU2Slave's raw ``fmi2*`` functions with value-reference and
-    value arrays built once (what a master that cares about speed does; the convenience
-    methods build ctypes arrays on every call)."""
-    with started(path, contact_model, "bench-raw") as (fmu, vr, outs):
-        vr_in = (fmi2ValueReference * 6)(*(vr[n] for n in INPUT_NAMES))
-        vr_out = (fmi2ValueReference * len(outs))(*outs)
-        u = np.ascontiguousarray(acc, dtype=np.float64)
-        y = (fmi2Real * len(outs))()
-        rows = [ctypes.cast(u.ctypes.data + k * u.strides[0], ctypes.POINTER(fmi2Real))
-                for k in range(len(u) - 1)]
-        set_real, do_step, get_real = fmu.fmi2SetReal, fmu.fmi2DoStep, fmu.fmi2GetReal
-        c, n_out = fmu.component, len(outs)
-        t0 = time.perf_counter()
-        for k, row in enumerate(rows):
-            set_real(c, vr_in, 6, row)
-            do_step(c, k * 1e-3, 1e-3, 1)
-            get_real(c, vr_out, n_out, y)
-        return (time.perf_counter() - t0) / len(rows) * 1e6
-
-
-def simulate_us(contact_model: str, t: np.ndarray, acc: np.ndarray) -> float:
-    n_short = 2001
+def fmpy_raw_us(unzip_dir: str, contact_model: str, acc: np.ndarray) -> float:
+    """The loop through FMU2Slave's raw ``fmi2*`` functions with arrays built once."""
+    md = read_model_description(unzip_dir)
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    outs = [v.valueReference for v in md.modelVariables if v.causality == "output"]
+    fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzip_dir, modelIdentifier="SeatedHuman",
+                    instanceName="bench")
+    fmu.instantiate()
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    fmu.setInteger([vr["contact_model"]], [enum_value("ContactModel", contact_model)])
+    fmu.exitInitializationMode()
+    vr_in = (fmi2ValueReference * 6)(*(vr[k] for k in INPUT_NAMES))
+    vr_out = (fmi2ValueReference * len(outs))(*outs)
+    u = np.ascontiguousarray(acc, dtype=np.float64)
+    y = (fmi2Real * len(outs))()
+    rows = [ctypes.cast(u.ctypes.data + k * u.strides[0], ctypes.POINTER(fmi2Real))
+            for k in range(len(u))]
+    c, n_out = fmu.component, len(outs)
     t0 = time.perf_counter()
-    simulate(t, acc, contact_model)
-    t1 = time.perf_counter()
-    simulate(t[:n_short], acc[:n_short], contact_model)
-    t2 = time.perf_counter()
-    return ((t1 - t0) - (t2 - t1)) / (len(t) - n_short) * 1e6
+    for k, row in enumerate(rows):
+        fmu.fmi2SetReal(c, vr_in, 6, row)
+        fmu.fmi2DoStep(c, k * 1e-3, 1e-3, 1)
+        fmu.fmi2GetReal(c, vr_out, n_out, y)
+    us = (time.perf_counter() - t0) / len(rows) * 1e6
+    fmu.terminate()
+    fmu.freeInstance()
+    return us
 
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--fmu", default="build/fmu/SeatedHuman.fmu")
     parser.add_argument("--seconds", type=float, default=35.0)
-    parser.add_argument("--repeat", type=int, default=2)
-    parser.add_argument("--models", nargs="*", default=["MB_shear", "MB_friction", "FE"])
+    parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--models", nargs="*", default=["MB_friction", "MB_shear", "FE"])
     args = parser.parse_args(argv)
-    n = int(round(args.seconds * 1000)) + 1
-    t = np.arange(n) / 1000.0
+    if shutil.which("gcc") is None:
+        raise SystemExit("bench_fmu needs gcc for its C hosts")
+    n = int(round(args.seconds * 1000))
     acc = lab_input(random_noise(args.seconds + 1e-3, 1000.0, rms=0.3, seed=0)[:n], "z")
-    print(f"{args.seconds:g} s at 1 ms communication steps; minimum of {args.repeat} runs; "
-          "us per step (real-time factor)")
-    print(f"{'model':12s} {'simulate':>14s} {'fmpy, all out':>15s} {'fmpy, 12 out':>14s} "
-          f"{'fmpy raw, all':>14s} {'C host, all':>14s} {'fmpy/simulate':>14s} "
-          f"{'C/simulate':>11s}")
+    print(f"{args.seconds:g} s of 0.3 m/s2 rms vertical input at 1 ms communication steps; "
+          f"minimum of {args.repeat} runs; us per step (real-time factor)")
+    print(f"{'model':12s} {'bare mj_step':>14s} {'C host':>14s} {'C/bare':>7s} "
+          f"{'fmpy raw':>14s} {'init default':>13s} {'init 90 kg':>11s} "
+          f"{'init/1000 steps':>16s}")
     with tempfile.TemporaryDirectory() as tmp:
-        exe = compile_c_host(Path(tmp))
+        work = Path(tmp)
+        host, bare = compile_hosts(work)
+        unzip_dir = extract(args.fmu, str(work / "fmu"))
+        inputs = work / "inputs.f64"
+        np.ascontiguousarray(acc, dtype="<f8").tofile(inputs)
+        md = read_model_description(unzip_dir)
+        vr_mass = next(v.valueReference for v in md.modelVariables if v.name == "body.mass")
         for cm in args.models:
-            sim_us = min(simulate_us(cm, t, acc) for _ in range(args.repeat))
-            all_us = min(fmu_loop_us(args.fmu, cm, acc, None) for _ in range(args.repeat))
-            few_us = min(fmu_loop_us(args.fmu, cm, acc, 12) for _ in range(args.repeat))
-            raw_us = min(fmu_raw_loop_us(args.fmu, cm, acc) for _ in range(args.repeat))
-            c_us = (min(c_host_us(exe, args.fmu, cm, acc, Path(tmp)) for _ in range(args.repeat))
-                    if exe else float("nan"))
+            runs = [c_host(host, unzip_dir, cm, inputs, n) for _ in range(args.repeat)]
+            init_default = min(r[0] for r in runs)
+            host_us = min(r[1] for r in runs)
+            init_other = min(c_host(host, unzip_dir, cm, inputs, 10, (vr_mass, 90.0))[0]
+                             for _ in range(args.repeat))
+            base = min(bare_us(bare, cm, inputs, n, work) for _ in range(args.repeat))
+            raw = min(fmpy_raw_us(unzip_dir, cm, acc) for _ in range(args.repeat))
 
             def cell(us: float) -> str:
                 return f"{us:6.1f} ({1e3 / us:4.1f})"
 
-            print(f"{cm:12s} {cell(sim_us):>14s} {cell(all_us):>15s} {cell(few_us):>14s} "
-                  f"{cell(raw_us):>14s} {cell(c_us):>14s} {all_us / sim_us:14.2f} "
-                  f"{c_us / sim_us:11.2f}")
+            print(f"{cm:12s} {cell(base):>14s} {cell(host_us):>14s} {host_us / base:7.2f} "
+                  f"{cell(raw):>14s} {init_default / 1e3:10.1f} ms {init_other / 1e3:8.0f} ms "
+                  f"{init_default / (1000 * host_us):16.2f}")
     return 0
 
 

@@ -1,17 +1,20 @@
 /* Timing host for benchmarks/bench_fmu.py: the SeatedHuman FMU driven from plain C, as a
  * native tool (Simulink, CarMaker, a C master) drives it.
  *
- * usage: fmu_c_host <unzipped FMU dir> <contact model enum> <inputs.f64> <n steps> <h s>
- *                   <vr contact_model> <vr in 1..6> <vr out>...
- * <inputs.f64> holds n steps x 6 little-endian doubles (row k: inputs of step k). Each step
+ * usage: fmu_c_host [-r <vr> <value>] <unzipped FMU dir> <contact model enum> <inputs.f64>
+ *                   <n steps> <h s> <vr contact_model> <vr in 1..6> <vr out>...
+ * <inputs.f64> holds n steps x 6 little-endian doubles (row k: inputs of step k). -r sets a
+ * Real parameter in initialisation mode (e.g. body.mass: a non-default occupant). Each step
  * is fmi.fmi2SetReal(6 inputs), fmi.fmi2DoStep(h), fmi.fmi2GetReal(all given outputs). Prints
- * "us_per_step <value>" (wall clock of the loop only) and "checksum <sum of the last
- * outputs>"; exit code 0 when every call returned fmi2OK.
+ * "init_us <value>" (fmi2Instantiate to fmi2ExitInitializationMode), "us_per_step <value>"
+ * (wall clock of the loop only) and "checksum <sum of the last outputs>"; exit code 0 when
+ * every call returned fmi2OK.
  */
 #define _POSIX_C_SOURCE 199309L
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 #include <time.h>
 
 #include "fmi2_host.h"
@@ -30,8 +33,23 @@ static void logger(fmi2ComponentEnvironment env, fmi2String name, fmi2Status sta
     va_end(ap);
 }
 
+static double seconds_between(const struct timespec *a, const struct timespec *b)
+{
+    return (double)(b->tv_sec - a->tv_sec) + 1e-9 * (double)(b->tv_nsec - a->tv_nsec);
+}
+
 int main(int argc, char **argv)
 {
+    fmi2ValueReference vr_par = 0;
+    fmi2Real par = 0.0;
+    int has_par = 0;
+    if (argc > 3 && strcmp(argv[1], "-r") == 0) {
+        vr_par = (fmi2ValueReference)atoi(argv[2]);
+        par = atof(argv[3]);
+        has_par = 1;
+        argv += 3;
+        argc -= 3;
+    }
     if (argc < 14) {
         fprintf(stderr, "usage: fmu_c_host dir cm inputs.f64 nsteps h vr_cm vr_in*6 vr_out...\n");
         return 1;
@@ -57,14 +75,16 @@ int main(int argc, char **argv)
     Fmi2Host fmi;
     if (!fmi2_host_load(&fmi, dir, "SeatedHuman", uri, sizeof uri)) return 3;
     fmi2CallbackFunctions cb = {logger, calloc, free, NULL, NULL};
+    struct timespec ti, t0, t1;
+    clock_gettime(CLOCK_MONOTONIC, &ti);
     fmi2Component c = fmi.fmi2Instantiate("bench", fmi2CoSimulation, "", uri, &cb, fmi2False,
                                       fmi2False);
     if (!c) return 2;
     int bad = fmi.fmi2SetupExperiment(c, fmi2False, 0.0, 0.0, fmi2False, 0.0) != fmi2OK;
     bad |= fmi.fmi2EnterInitializationMode(c) != fmi2OK;
     bad |= fmi.fmi2SetInteger(c, &vr_cm, 1, &cm) != fmi2OK;
+    if (has_par) bad |= fmi.fmi2SetReal(c, &vr_par, 1, &par) != fmi2OK;
     bad |= fmi.fmi2ExitInitializationMode(c) != fmi2OK;
-    struct timespec t0, t1;
     clock_gettime(CLOCK_MONOTONIC, &t0);
     for (long k = 0; k < n && !bad; ++k) {
         bad |= fmi.fmi2SetReal(c, vr_in, 6, u + 6 * k) != fmi2OK;
@@ -72,10 +92,11 @@ int main(int argc, char **argv)
         bad |= fmi.fmi2GetReal(c, vr_out, nout, y) != fmi2OK;
     }
     clock_gettime(CLOCK_MONOTONIC, &t1);
-    double us = ((t1.tv_sec - t0.tv_sec) * 1e9 + (t1.tv_nsec - t0.tv_nsec)) / 1e3 / (double)n;
+    double us = seconds_between(&t0, &t1) * 1e6 / (double)n;
     double sum = 0.0;
     for (size_t i = 0; i < nout; ++i) sum += y[i];
-    printf("us_per_step %.3f\nchecksum %.17g\n", us, sum);
+    printf("init_us %.1f\nus_per_step %.3f\nchecksum %.17g\n", seconds_between(&ti, &t0) * 1e6,
+           us, sum);
     fmi.fmi2Terminate(c);
     fmi.fmi2FreeInstance(c);
     free(vr_out);

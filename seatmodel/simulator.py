@@ -204,7 +204,8 @@ class OutputMap:
 
     def outputs_row(self, posvel: np.ndarray, acc: np.ndarray) -> np.ndarray:
         """:meth:`outputs` for one row (1-D sensor vectors), with MuJoCo's small-vector
-        routines: the FMU path, about 10 times faster than the vectorised one."""
+        routines, about 10 times faster than the vectorised one: the arithmetic of the
+        native FMU's output program (``docs/native_fmu.md``), bit for bit."""
         out = np.empty(self.n_out)
         out[self.acc_dst] = acc[self.acc_src] + self.acc_off
         out[self.pv_dst] = posvel[self.pv_src] + self.pv_off
@@ -223,15 +224,21 @@ class OutputMap:
         m_w = acc[self.t_src] + np.array([arm[:, 1] * f_w[:, 2] - arm[:, 2] * f_w[:, 1],
                                           arm[:, 2] * f_w[:, 0] - arm[:, 0] * f_w[:, 2],
                                           arm[:, 0] * f_w[:, 1] - arm[:, 1] * f_w[:, 0]]).T
-        f_s = f_w @ r
-        m_s = m_w @ r
+        # world -> seat axes (v @ R) and the sums term by term, in the order of the FMU's C
+        # runtime, so that both give the same bits (a BLAS matmul may fuse multiply-adds)
+        f_s = f_w[:, 0:1] * r[0] + f_w[:, 1:2] * r[1] + f_w[:, 2:3] * r[2]
+        m_s = m_w[:, 0:1] * r[0] + m_w[:, 1:2] * r[1] + m_w[:, 2:3] * r[2]
         if self.r_src.size:
             fr = acc[self.r_src]
-            f_s = f_s + self.r_fmat @ fr
-            m_s = m_s + self.r_mmat @ fr
+            rf, rm = np.zeros_like(f_s), np.zeros_like(m_s)
+            for j, part in enumerate(self.r_part):
+                rf[part] += self.r_fmat[part, :, j] * fr[j]
+                rm[part] += self.r_mmat[part, :, j] * fr[j]
+            f_s = f_s + rf
+            m_s = m_s + rm
         out[self.part_f] = f_s
-        out[self.total_f] = f_s.sum(axis=0)
-        out[self.total_m] = m_s.sum(axis=0)
+        out[self.total_f] = f_s[0] + f_s[1] + f_s[2]
+        out[self.total_m] = m_s[0] + m_s[1] + m_s[2]
         return out
 
 

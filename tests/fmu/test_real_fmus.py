@@ -1,4 +1,4 @@
-"""The real FMUs (SeatedHuman, VehicleRide) through the native bridge: several instances
+"""The real FMUs (native SeatedHuman, VehicleRide through the bridge): several instances
 in one process, repeated instantiation, reset/state bit-exactness, native hosts, errors.
 
 The FMUs are built once per session with ``python build_fmu.py --out <tmp>``.
@@ -101,22 +101,25 @@ def _live_slaves(unzip_dir: Path) -> int:
     return sum(1 for o in gc.get_objects() if type(o).__module__ == module)
 
 
-@pytest.mark.parametrize("model", ["SeatedHuman", "VehicleRide"])
-def test_twenty_sequential_instances(model, human_dir, vehicle_dir):
-    unzip_dir = human_dir if model == "SeatedHuman" else vehicle_dir
-    before = _live_slaves(unzip_dir)
-    first = None
-    for cycle in range(20):
-        run = Run(unzip_dir, model, f"cycle{cycle}")
-        assert _live_slaves(unzip_dir) == before + 1
-        rows = np.array([run.step() for _ in range(5)])
-        run.free()
-        if first is None:
-            first = rows
-        assert np.array_equal(rows, first), cycle
-    assert np.ptp(first[:, 0]) > 0
-    # fmi2FreeInstance released its references: nothing of the 20 instances survives
-    assert _live_slaves(unzip_dir) == before
+def test_twenty_sequential_instances(human_dir, vehicle_dir):
+    """Each FMU instantiated, stepped and freed 20 times: the same numbers every time, and
+    VehicleRide's Python slaves are all released (SeatedHuman's memory: test_native_fmu)."""
+    for model, unzip_dir in (("SeatedHuman", human_dir), ("VehicleRide", vehicle_dir)):
+        python = model == "VehicleRide"
+        before = _live_slaves(unzip_dir) if python else 0
+        first = None
+        for cycle in range(20):
+            run = Run(unzip_dir, model, f"cycle{cycle}")
+            if python:
+                assert _live_slaves(unzip_dir) == before + 1
+            rows = np.array([run.step() for _ in range(5)])
+            run.free()
+            if first is None:
+                first = rows
+            assert np.array_equal(rows, first), (model, cycle)
+        assert np.ptp(first[:, 0]) > 0
+        if python:  # fmi2FreeInstance released its references
+            assert _live_slaves(unzip_dir) == before
 
 
 # ------------------------------------------------------------------ reset and FMU state

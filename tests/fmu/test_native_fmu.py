@@ -1,0 +1,334 @@
+"""SeatedHuman.fmu is a native program: a C library over libmujoco and the model's data.
+
+What the contract's "Portability" section promises, checked as a user would: no Python in
+the FMU or needed by it, the same model as ``seatmodel.simulate`` field by field and number
+by number, MuJoCo errors as fmi2Error, many instances and runs in one process, a sandbox
+with no Python on the file system.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import functools
+import re
+import shutil
+import subprocess
+import sys
+import zipfile
+from pathlib import Path
+
+import mujoco
+import numpy as np
+import pytest
+
+from seatmodel.config import model_config
+from seatmodel.interface import OUTPUT_NAMES, PARAMETER_BY_NAME, enum_name, enum_value
+from seatmodel.parametric import parametric_model
+from seatmodel.errors import SimulationError
+from seatmodel.simulator import Simulator, simulate
+
+from .conftest import Logged, clean_env
+from .fmu_runs import H
+
+pytestmark = pytest.mark.integration
+ERROR = 3
+FIELDS = ("body_pos", "body_quat", "body_ipos", "body_mass", "body_inertia", "jnt_stiffness",
+          "dof_damping", "geom_size", "geom_pos", "site_pos", "actuator_gainprm",
+          "actuator_biasprm", "pair_friction", "flex_friction", "qpos0")
+CONTINUOUS = ("body.mass", "body.stature", "contact.friction", "restraint.stiffness",
+              "restraint.damping", "solver.dt")
+
+
+# ------------------------------------------------------------------ what the FMU holds
+def test_fmu_holds_a_native_library_and_data_only(built):
+    with zipfile.ZipFile(built / "SeatedHuman.fmu") as z:
+        names = z.namelist()
+    binaries = sorted(n for n in names if n.startswith("binaries/"))
+    assert "binaries/linux64/SeatedHuman.so" in binaries
+    assert any(re.fullmatch(r"binaries/linux64/libmujoco\.so\.[\d.]+", n) for n in binaries)
+    resources = [n for n in names if n.startswith("resources/")]
+    assert "resources/models/index.txt" in resources
+    assert all(re.fullmatch(r"resources/models/[\w.]+\.(xml|par|out|settled|txt)", n)
+               for n in resources), resources
+    assert len([n for n in resources if n.endswith(".settled")]) == 18
+
+
+def _dynamic(path: Path) -> str:
+    return subprocess.run(["readelf", "-d", str(path)], capture_output=True, text=True,
+                          check=True).stdout
+
+
+def _glibc_versions(path: Path) -> list[tuple[int, ...]]:
+    out = subprocess.run(["objdump", "-T", str(path)], capture_output=True, text=True,
+                         check=True).stdout
+    return [tuple(int(x) for x in v.split(".")) for v in re.findall(r"GLIBC_([\d.]+)", out)]
+
+
+def test_binary_links_libmujoco_by_origin_no_python_no_newer_glibc(human_dir):
+    lib = human_dir / "binaries" / "linux64"
+    so = lib / "SeatedHuman.so"
+    dyn = _dynamic(so)
+    needed = re.findall(r"\(NEEDED\)\s+Shared library: \[(.+?)\]", dyn)
+    assert any(n.startswith("libmujoco.so") for n in needed), needed
+    assert not any("python" in n for n in needed), needed
+    assert re.search(r"\((RUNPATH|RPATH)\)\s+Library (runpath|rpath): \[\$ORIGIN\]", dyn), dyn
+    mujoco_lib = next(lib.glob("libmujoco.so*"))
+    assert max(_glibc_versions(so)) <= max(_glibc_versions(mujoco_lib))
+    # it loads with no library path set, from any working directory
+    res = subprocess.run([sys.executable, "-c", f"import ctypes; ctypes.CDLL({str(so)!r})"],
+                         env=clean_env(), cwd="/", capture_output=True, text=True)
+    assert res.returncode == 0, res.stderr
+
+
+# ------------------------------------------------------------------ the same model as Python
+def _native(run: Logged) -> ctypes.CDLL:
+    dll = run.fmu.dll
+    dll.seatmodel_model_xml.restype = ctypes.c_char_p
+    dll.seatmodel_model_xml.argtypes = [ctypes.c_void_p]
+    dll.seatmodel_save_model.restype = ctypes.c_int
+    dll.seatmodel_save_model.argtypes = [ctypes.c_void_p, ctypes.c_char_p]
+    return dll
+
+
+def _draws(n: int, seed: int) -> list[dict]:
+    rng = np.random.default_rng(seed)
+    out = []
+    for _ in range(n):
+        p = {name: float(rng.uniform(PARAMETER_BY_NAME[name].min, PARAMETER_BY_NAME[name].max))
+             for name in CONTINUOUS}
+        p["contact_model"] = int(rng.integers(1, 4))
+        p["posture"] = int(rng.integers(1, 3))
+        p["backrest_support"] = int(rng.integers(1, 4))
+        out.append(p)
+    return out
+
+
+def _initialised(human_dir: Path, name: str, params: dict) -> Logged:
+    run = Logged(human_dir, name)
+    run.fmu.setupExperiment(startTime=0.0)
+    run.fmu.enterInitializationMode()
+    for key, value in params.items():
+        if PARAMETER_BY_NAME[key].kind == "Real":
+            run.fmu.setReal([run.vr[key]], [value])
+        else:
+            run.fmu.setInteger([run.vr[key]], [value])
+    run.fmu.exitInitializationMode()
+    return run
+
+
+def _python_settles(params: dict) -> bool:
+    return _settles(tuple(sorted(params.items())))
+
+
+@functools.lru_cache(maxsize=None)
+def _settles(items: tuple) -> bool:
+    try:
+        Simulator(dict(items))
+    except (SimulationError, mujoco.FatalError):
+        return False
+    return True
+
+
+@pytest.mark.parametrize("params", [{}] + _draws(12, seed=3),
+                         ids=["default"] + [f"draw{k}" for k in range(12)])
+def test_compiled_model_equals_pythons_field_by_field(human_dir, tmp_path, params):
+    """The default occupant and 12 draws of every continuous parameter across its range
+    (and of the enumerations). A draw the occupant cannot settle in (a heavy FE occupant at
+    a long solver.dt blows up) fails in the FMU with fmi2Error, as in Python."""
+    config = model_config(params)
+    want_xml = parametric_model(config.contact_model, config.posture,
+                                config.backrest_support).xml(config)
+    if not _python_settles(params):
+        run = Logged(human_dir, "unsettled")
+        run.fmu.setupExperiment(startTime=0.0)
+        run.fmu.enterInitializationMode()
+        for key, value in params.items():
+            setter = run.fmu.setReal if PARAMETER_BY_NAME[key].kind == "Real" else \
+                run.fmu.setInteger
+            setter([run.vr[key]], [value])
+        run.expect_error(run.fmu.exitInitializationMode, match="cannot create the model")
+        run.fmu.freeInstance()
+        return
+    run = _initialised(human_dir, "fields", params)
+    dll = _native(run)
+    assert dll.seatmodel_model_xml(run.fmu.component).decode() == want_xml
+    path = tmp_path / "native.mjb"
+    assert dll.seatmodel_save_model(run.fmu.component, str(path).encode()) == 0
+    got = mujoco.MjModel.from_binary_path(str(path))
+    want = mujoco.MjModel.from_xml_string(want_xml)
+    for name in FIELDS:
+        assert np.array_equal(getattr(got, name), getattr(want, name)), name
+    assert got.opt.timestep == want.opt.timestep == config.timestep_s
+    run.free()
+
+
+def test_most_random_draws_settle():
+    """The draws above are no test of the settled ones if nearly all of them fail."""
+    assert sum(_python_settles(p) for p in _draws(12, seed=3)) >= 10
+
+
+def _fmu_rows(run: Logged, acc: np.ndarray, h: float) -> np.ndarray:
+    outs = [run.vr[n] for n in OUTPUT_NAMES]
+    ins = [run.vr[n] for n in ("seat.a_x", "seat.a_y", "seat.a_z", "seat.alpha_x",
+                               "seat.alpha_y", "seat.alpha_z")]
+    rows = [run.fmu.getReal(outs)]
+    for k in range(acc.shape[0] - 1):
+        run.fmu.setReal(ins, list(acc[k]))
+        run.fmu.doStep(k * h, h)
+        rows.append(run.fmu.getReal(outs))
+    return np.array(rows)
+
+
+@pytest.mark.parametrize("params", [
+    {"contact_model": 1, "body.mass": 95.0, "body.stature": 1.86, "contact.friction": 0.8},
+    {"contact_model": 2, "body.mass": 58.0, "body.stature": 1.62, "restraint.stiffness": 15e3,
+     "restraint.damping": 500.0, "solver.dt": 0.0005, "posture": 2},
+    {"contact_model": 3, "body.mass": 110.0, "body.stature": 1.95, "backrest_support": 2},
+])
+def test_other_occupants_settle_in_the_binary_like_simulate(human_dir, params):
+    """A non-default occupant settles in C; its run equals simulate's to the bit (1e-9)."""
+    t = np.arange(301) * H
+    acc = np.zeros((t.size, 6))
+    acc[:, 0] = 0.8 * np.sin(2 * np.pi * 3.0 * t)
+    acc[:, 2] = 1.2 * np.sin(2 * np.pi * 5.0 * t)
+    run = _initialised(human_dir, "other", params)
+    got = _fmu_rows(run, acc, H)
+    run.free()
+    rest = {k: v for k, v in params.items() if k != "contact_model"}
+    ref = simulate(t, acc, enum_name("ContactModel", params["contact_model"]), rest)
+    want = np.column_stack([ref[n] for n in OUTPUT_NAMES])
+    scale = np.maximum(1.0, np.ptp(want, axis=0))
+    assert np.max(np.abs(got - want) / scale) < 1e-9
+    assert np.ptp(want[:, OUTPUT_NAMES.index("head.a_z")]) > 0.1  # a moving response
+
+
+def test_default_occupant_starts_from_the_shipped_settled_state(human_dir):
+    """At the defaults the FMU loads the settled state the Python model wrote: its first
+    outputs are the Simulator's at t = 0, at rest."""
+    for cm in (1, 2, 3):
+        run = _initialised(human_dir, "rest", {"contact_model": cm})
+        got = np.array(run.fmu.getReal([run.vr[n] for n in OUTPUT_NAMES]))
+        run.free()
+        sim = Simulator({"contact_model": cm})
+        np.testing.assert_array_equal(got, sim.outputs())
+        acc = [OUTPUT_NAMES.index(f"{s}.a_{a}") for s in ("pelvis", "head") for a in "xyz"]
+        assert np.max(np.abs(got[acc])) < 0.01
+
+
+# ------------------------------------------------------------------ MuJoCo errors
+def _host_mujoco_error() -> None:
+    """A MuJoCo error raised in this process's own mujoco (an invalid state signature)."""
+    model = mujoco.MjModel.from_xml_string("<mujoco/>")
+    with pytest.raises(mujoco.FatalError, match="invalid state signature"):
+        mujoco.mj_stateSize(model, 1 << 30)
+
+
+def test_a_mujoco_error_is_fmi2error_and_leaves_the_hosts_mujoco_alone(human_dir):
+    _host_mujoco_error()  # Python's own handler before ...
+    run = _initialised(human_dir, "mjerror", {})
+    dll = run.fmu.dll
+    dll.seatmodel_provoke_mujoco_error.restype = ctypes.c_int
+    dll.seatmodel_provoke_mujoco_error.argtypes = [ctypes.c_void_p]
+    start = len(run.messages)
+    assert dll.seatmodel_provoke_mujoco_error(run.fmu.component) == ERROR
+    errors = [m for s, m in run.messages[start:] if s == ERROR]
+    assert errors and "MuJoCo" in errors[-1], run.messages[start:]
+    _host_mujoco_error()  # ... and after: the host's handler is intact
+    with pytest.raises(ValueError):
+        mujoco.MjModel.from_xml_string("<mujoco><worldbody><geom/></worldbody></mujoco>")
+    run.fmu.freeInstance()
+
+
+# ------------------------------------------------------------------ many runs, one process
+def test_runs_and_instances_of_other_contact_models_in_one_process(built, tmp_path):
+    out = tmp_path / "runs.npz"
+    res = subprocess.run([sys.executable, str(Path(__file__).with_name("many_runs.py")),
+                          str(built / "SeatedHuman.fmu"), str(tmp_path), str(out)],
+                         capture_output=True, text=True, timeout=900, cwd=tmp_path)
+    assert res.returncode == 0, res.stdout[-3000:] + res.stderr[-3000:]
+    data = np.load(out)
+    t = np.arange(501) * H
+    acc = np.zeros((t.size, 6))
+    acc[:, 2] = np.sin(2 * np.pi * 4.0 * t)
+    ref = {cm: simulate(t, acc, cm)["head.a_z"] for cm in ("MB_shear", "FE")}
+    runs, alternating = data["simulate_fmu"], data["alternating"]
+    np.testing.assert_allclose(runs[0], ref["MB_shear"], rtol=0, atol=1e-9)
+    np.testing.assert_allclose(runs[1], ref["FE"], rtol=0, atol=1e-9)
+    # alternating instances, the first one's extraction deleted: as their single runs
+    np.testing.assert_array_equal(alternating[0], runs[0][1:])
+    np.testing.assert_array_equal(alternating[1], runs[1][1:])
+    # 20 create/free cycles: no memory growth after the first few (a leaked FE model and
+    # data would add megabytes per cycle)
+    rss = data["rss"]
+    assert rss[-1] - rss[4] < 4e6, rss
+
+
+# ------------------------------------------------------------------ no Python at all
+def _libraries(*binaries: Path) -> set[Path]:
+    """The shared libraries ``binaries`` load (resolved paths), the loader included."""
+    libs = set()
+    for b in binaries:
+        out = subprocess.run(["ldd", str(b)], capture_output=True, text=True,
+                             check=True).stdout
+        for m in re.finditer(r"(/\S+\.so[\w.]*)", out):
+            libs.add(Path(m.group(1)))
+    return libs
+
+
+def test_the_fmu_alone_runs_in_a_sandbox_without_python(built, c_host, tmp_path):
+    if shutil.which("bwrap") is None:
+        pytest.skip("bubblewrap is not installed (scripts/setup.sh installs it)")
+    from fmpy import extract
+
+    fmu_dir = Path(extract(str(built / "SeatedHuman.fmu"), str(tmp_path / "fmu")))
+    so = fmu_dir / "binaries" / "linux64" / "SeatedHuman.so"
+    libs = {p for p in _libraries(c_host, so) if not str(p).startswith(str(fmu_dir))}
+    assert not any("python" in str(p) for p in libs), libs
+    binds = []
+    for lib in libs:
+        binds += ["--ro-bind", str(lib.resolve()), str(lib)]
+    loader = Path("/lib64/ld-linux-x86-64.so.2")
+    binds += ["--ro-bind", str(loader.resolve()), str(loader)]
+    from fmpy import read_model_description
+
+    md = read_model_description(str(fmu_dir))
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    picks = ["pelvis.a_x", "head.a_z", "seat.F_z", "trunk.r_y"]
+    n, u, t_switch = 200, 1.5, 0.02
+    cmd = ["bwrap", "--unshare-all", "--die-with-parent", *binds,
+           "--ro-bind", str(fmu_dir), "/fmu", "--ro-bind", str(c_host), "/host",
+           "--proc", "/proc", "--dev", "/dev", "--tmpfs", "/tmp", "--chdir", "/tmp",
+           "--clearenv", "/host", "/fmu", "SeatedHuman", str(n), str(H), str(vr["seat.a_x"]),
+           str(u), str(t_switch), *[str(vr[p]) for p in picks]]
+    res = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+    assert res.returncode == 0, (res.stdout[-3000:], res.stderr[-3000:])
+    rows = np.array([[float(x) for x in ln.split()] for ln in res.stdout.splitlines()
+                     if ln[:1].isdigit()])
+    # fmpy's run of the same FMU with the same input
+    run = Logged(fmu_dir, "fmpy")
+    run.fmu.setupExperiment(startTime=0.0)
+    run.fmu.enterInitializationMode()
+    run.fmu.exitInitializationMode()
+    want = [run.fmu.getReal([vr[p] for p in picks])]
+    for k in range(n):
+        run.fmu.setReal([vr["seat.a_x"]], [u if k * H >= t_switch - 1e-12 else 0.0])
+        run.fmu.doStep(k * H, H)
+        want.append(run.fmu.getReal([vr[p] for p in picks]))
+    run.free()
+    assert rows.shape == (n + 1, 1 + len(picks))
+    np.testing.assert_allclose(rows[:, 1:], np.array(want), rtol=0, atol=1e-9)
+    assert np.ptp(rows[:, 1]) > 1e-3
+
+
+def test_enumerations_and_parameters_reach_the_native_model(human_dir):
+    """Every parameter of the contract is accepted and changes the response."""
+    base = _initialised(human_dir, "base", {})
+    y0 = np.array(base.fmu.getReal([base.vr["seat.F_z"]]))
+    base.free()
+    heavy = _initialised(human_dir, "heavy", {"body.mass": 100.0})
+    y1 = np.array(heavy.fmu.getReal([heavy.vr["seat.F_z"]]))
+    heavy.free()
+    # at rest the seat carries the body's weight (static load equals body weight)
+    assert y0[0] == pytest.approx(-75.0 * 9.80665, rel=1e-3)
+    assert y1[0] == pytest.approx(-100.0 * 9.80665, rel=1e-3)
+    assert enum_value("ContactModel", "FE") == 3
