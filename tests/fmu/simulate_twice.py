@@ -2,9 +2,10 @@
 
     python simulate_twice.py <SeatedHuman.fmu> <VehicleRide.fmu> <out.npy>
 
-VehicleRide first (so ``seatmodel`` is imported from its extraction, which fmpy deletes when
-the run ends), then SeatedHuman twice. Saves head.a_z of both SeatedHuman runs, shape (2, n).
-Imports only numpy and fmpy: every ``seatmodel`` comes from the FMUs.
+VehicleRide twice, on road classes C then E (so ``seatmodel`` is imported from the first
+extraction, which fmpy deletes when that run ends), then SeatedHuman twice. Saves head.a_z of
+both SeatedHuman runs, shape (2, n), and seat.a_z of both VehicleRide runs in
+``<out>.vehicle.npy``. Imports only numpy and fmpy: every ``seatmodel`` comes from the FMUs.
 """
 
 from __future__ import annotations
@@ -16,7 +17,9 @@ from fmpy import simulate_fmu
 
 
 def main(human: str, vehicle: str, out: str) -> int:
-    simulate_fmu(vehicle, stop_time=0.2, step_size=0.001, output=["seat.a_z"])
+    rides = [simulate_fmu(vehicle, stop_time=0.2, step_size=0.001, output=["seat.a_z"],
+                          start_values={"road.class": road})["seat.a_z"] for road in (3, 5)]
+    np.save(out + ".vehicle.npy", np.array(rides))
     t = np.arange(0, 1.0005, 0.001)
     sig = np.zeros(t.size, dtype=[("time", "f8"), ("seat.a_z", "f8")])
     sig["time"], sig["seat.a_z"] = t, np.sin(2 * np.pi * 4.0 * t)

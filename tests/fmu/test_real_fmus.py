@@ -92,6 +92,15 @@ def test_fmpy_runs_in_one_process_use_each_fmus_own_files(built, tmp_path):
     assert "head.a_z" in OUTPUT_NAMES
     np.testing.assert_array_equal(first, second)
     np.testing.assert_allclose(first, ref[:first.size], rtol=0, atol=1e-9)
+    # VehicleRide (a pythonfmu slave) twice with other parameters: the second run, after
+    # the first extraction was deleted, equals a run of its own in this process
+    from fmpy import simulate_fmu
+
+    rides = np.load(str(out) + ".vehicle.npy")
+    alone = simulate_fmu(str(built / "VehicleRide.fmu"), stop_time=0.2, step_size=0.001,
+                         output=["seat.a_z"], start_values={"road.class": 5})["seat.a_z"]
+    np.testing.assert_array_equal(rides[1], alone)
+    assert np.max(np.abs(rides[0] - rides[1])) > 1e-3
 
 
 def _live_slaves(unzip_dir: Path) -> int:
