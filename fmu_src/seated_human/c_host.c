@@ -1,8 +1,18 @@
 /* Plain C FMI 2.0 co-simulation host for an unzipped SeatedHuman FMU (no Python anywhere).
+ * The same source builds for Linux (dlopen) and Windows (LoadLibraryW); it loads
+ * binaries/linux64/<id>.so or binaries/win64/<id>.dll.
  *
- * usage: c_host [-i <instances>] <unzipped FMU dir> <model identifier> <n steps>
- *               <step size s> <input vr> <input value> <switch time s> <output vr>...
+ * usage: c_host [-L <locale>] [-i <instances>] <unzipped FMU dir> <model identifier>
+ *               <n steps> <step size s> <input vr> <input value> <switch time s> <output vr>...
+ *        c_host [-L <locale>] -s <unzipped FMU dir> <model identifier> <step size s>
+ *               <inputs file> <input vr>[,<input vr>...] <parameter vr> <values> <output vr>...
+ *        c_host [-L <locale>] -e <unzipped FMU dir> <model identifier> <input vr> <value>
+ *        c_host [-L <locale>] -x <unzipped FMU dir> <model identifier> <vr>=<value>...
  *        c_host -b <unzipped FMU dir> <model identifier> <n steps> [<contact_model>]
+ *
+ * -L: setlocale(LC_ALL, <locale>) in the host first (prints "LOCALE <name or (failed)>
+ * <decimal point>"); the host prints its numbers with '.' in any case, the FMU must give
+ * the same numbers whatever the locale.
  *
  * Run mode (the command line of fmu_src/native/test_host.c): the input is 0 for steps
  * starting before <switch time> and <input value> after. With -i N (default 1) N instances
@@ -12,15 +22,37 @@
  * "STATUS <name> <code>" for every call that did not return fmi2OK. Exit code 0 when every
  * call returned fmi2OK, 2 when fmi2Instantiate failed, 3 on another failure.
  *
+ * Sweep mode (-s): one run per value of the Integer (or Enumeration) parameter <parameter
+ * vr>, <values> comma-separated (e.g. the three contact models: 1,2,3), one after the other
+ * in this process. Each run instantiates, sets the parameter in initialization mode, then
+ * makes one fmi2DoStep of <step size> per line of <inputs file> (one number per input on
+ * each line, the inputs held over that step). Prints "RUN <value>" and then the rows of run mode.
+ *
+ * Error mode (-e): the error paths a host meets, each call reported as "STATUS <name>
+ * <code>" (fmi2OK included): <input vr> set to <value> (e.g. out of range: fmi2Error with
+ * its message, the old value kept, "VALUE <x>" read back), a step, the MuJoCo error of the
+ * test hook seatmodel_provoke_mujoco_error (fmi2Error, then fmi2DoStep refused), fmi2Reset
+ * and 10 steps again, a second instance with 10 steps; then "SURVIVED". Exit code 0 if the
+ * process got there.
+ *
+ * Model mode (-x): "<vr>=<value>" pairs set Real parameters (Integer ones if the value has
+ * no '.', 'e' or 'n') in initialization mode; prints the MJCF text the instance's model was
+ * compiled from (seatmodel_model_xml) between "XML" and "END".
+ *
  * Bench mode (-b): fmi2DoStep of 1 ms (a 7 Hz sine of 1.5 m/s2 on seat.a_x) against bare
  * mj_step calls of the same compiled model (seatmodel_save_model) started from the same
  * state (the FMU state's mjSTATE_INTEGRATION), through the FMU's own libmujoco; blocks
  * of both interleaved, <n steps> of each in all. Prints microseconds per step.
  *
- * Build: gcc -O2 -Wall -I<fmpy>/c-code -o c_host c_host.c -ldl
+ * Build: gcc -O2 -Wall -I<fmpy>/c-code -o c_host c_host.c -ldl -lm
+ *        x86_64-w64-mingw32-gcc -O2 -Wall -I<fmpy>/c-code -o c_host.exe c_host.c -lshell32
+ *            -static-libgcc
  */
 #define _GNU_SOURCE
-#include <dlfcn.h>
+#if defined(_WIN32) && !defined(__USE_MINGW_ANSI_STDIO)
+#define __USE_MINGW_ANSI_STDIO 1 /* mingw's correctly rounded printf and strtod */
+#endif
+#include <locale.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdint.h>
@@ -29,13 +61,103 @@
 #include <string.h>
 #include <time.h>
 
+#ifdef _WIN32
+#include <windows.h>
+#include <fcntl.h>
+#include <io.h>
+#include <shellapi.h>
+#else
+#include <dlfcn.h>
+#endif
+
 #include "fmi2FunctionTypes.h"
 
 #define MAX_INST 8
-#define MAX_OUT 64
+#define MAX_OUT 128
+#define MAX_VALUES 16
 
+static int usage(void);
+
+/* ------------------------------------------------------------------ platform */
+#ifdef _WIN32
+#define PLATFORM "win64"
+#define SEP "\\"
+#define LIB_SUFFIX ".dll"
+#define MUJOCO_LIB "mujoco.dll"
+typedef HMODULE Lib;
+
+static wchar_t *wide(const char *s)
+{
+    const int n = MultiByteToWideChar(CP_UTF8, 0, s, -1, NULL, 0);
+    wchar_t *w = n > 0 ? malloc(sizeof(wchar_t) * (size_t)n) : NULL;
+    if (w) MultiByteToWideChar(CP_UTF8, 0, s, -1, w, n);
+    return w;
+}
+
+/* LoadLibraryW of the full path, as hosts do: the FMU must find its mujoco.dll itself. */
+static Lib lib_open(const char *path)
+{
+    wchar_t *w = wide(path);
+    Lib lib = w ? LoadLibraryW(w) : NULL;
+    if (!lib) fprintf(stderr, "LoadLibraryW(%s): Windows error %lu\n", path, GetLastError());
+    free(w);
+    return lib;
+}
+
+static void *lib_sym(Lib lib, const char *name)
+{
+    return (void *)(intptr_t)GetProcAddress(lib, name);
+}
+
+static void lib_close(Lib lib) { FreeLibrary(lib); }
+
+static double now_s(void)
+{
+    LARGE_INTEGER f, c;
+    QueryPerformanceFrequency(&f);
+    QueryPerformanceCounter(&c);
+    return (double)c.QuadPart / (double)f.QuadPart;
+}
+
+static void temp_path(char *out, size_t n, const char *name)
+{
+    char dir[MAX_PATH + 1];
+    const DWORD k = GetTempPathA(sizeof dir, dir);
+    snprintf(out, n, "%s%s", (k > 0 && k < sizeof dir) ? dir : "", name);
+}
+#else
+#define PLATFORM "linux64"
+#define SEP "/"
+#define LIB_SUFFIX ".so"
+#define MUJOCO_LIB "libmujoco.so.4.0.1"
+typedef void *Lib;
+
+static Lib lib_open(const char *path)
+{
+    Lib lib = dlopen(path, RTLD_NOW | RTLD_LOCAL);
+    if (!lib) fprintf(stderr, "dlopen: %s\n", dlerror());
+    return lib;
+}
+
+static void *lib_sym(Lib lib, const char *name) { return dlsym(lib, name); }
+static void lib_close(Lib lib) { dlclose(lib); }
+
+static double now_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static void temp_path(char *out, size_t n, const char *name)
+{
+    snprintf(out, n, "/tmp/%s", name);
+}
+#endif
+
+/* ------------------------------------------------------------------ the FMU */
 typedef struct {
-    void *lib;
+    Lib lib;
     fmi2InstantiateTYPE *instantiate;
     fmi2SetupExperimentTYPE *setup;
     fmi2EnterInitializationModeTYPE *enter;
@@ -45,6 +167,7 @@ typedef struct {
     fmi2SetRealTYPE *set_real;
     fmi2DoStepTYPE *do_step;
     fmi2TerminateTYPE *terminate;
+    fmi2ResetTYPE *reset;
     fmi2FreeInstanceTYPE *free_instance;
     fmi2GetFMUstateTYPE *get_state;
     fmi2SerializedFMUstateSizeTYPE *state_size;
@@ -52,9 +175,9 @@ typedef struct {
     fmi2FreeFMUstateTYPE *free_state;
 } Api;
 
-static void *sym(void *lib, const char *name, int *ok)
+static void *sym(Lib lib, const char *name, int *ok)
 {
-    void *p = dlsym(lib, name);
+    void *p = lib_sym(lib, name);
     if (!p) {
         fprintf(stderr, "missing %s\n", name);
         *ok = 0;
@@ -62,17 +185,35 @@ static void *sym(void *lib, const char *name, int *ok)
     return p;
 }
 
-/* Load <dir>/binaries/linux64/<id>.so; fills the resources URI. */
+/* file:// URI of a path: '\' as '/', bytes other than unreserved ones and '/' ':'
+ * percent-encoded (UTF-8), "file:///C:/..." for a drive path. */
+static void file_uri(const char *path, char *uri, size_t n)
+{
+    static const char hex[] = "0123456789ABCDEF";
+    size_t k = (size_t)snprintf(uri, n, "file://%s", path[0] == '/' ? "" : "/");
+    for (const unsigned char *p = (const unsigned char *)path; *p && k + 4 < n; ++p) {
+        const unsigned char c = *p == '\\' ? '/' : *p;
+        if ((c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') ||
+            strchr("-._~/:", c)) {
+            uri[k++] = (char)c;
+        } else {
+            uri[k++] = '%';
+            uri[k++] = hex[c >> 4];
+            uri[k++] = hex[c & 15];
+        }
+    }
+    uri[k] = 0;
+}
+
+/* Load <dir>/binaries/<platform>/<id><suffix>; fills the resources URI. */
 static int load(Api *a, const char *dir, const char *id, char *uri, size_t n)
 {
-    char path[4096];
-    snprintf(path, sizeof path, "%s/binaries/linux64/%s.so", dir, id);
-    snprintf(uri, n, "file://%s/resources", dir);
-    a->lib = dlopen(path, RTLD_NOW | RTLD_LOCAL);
-    if (!a->lib) {
-        fprintf(stderr, "dlopen: %s\n", dlerror());
-        return 0;
-    }
+    char path[4096], resources[4096];
+    snprintf(path, sizeof path, "%s" SEP "binaries" SEP PLATFORM SEP "%s" LIB_SUFFIX, dir, id);
+    snprintf(resources, sizeof resources, "%s" SEP "resources", dir);
+    file_uri(resources, uri, n);
+    a->lib = lib_open(path);
+    if (!a->lib) return 0;
     int ok = 1;
     *(void **)&a->instantiate = sym(a->lib, "fmi2Instantiate", &ok);
     *(void **)&a->setup = sym(a->lib, "fmi2SetupExperiment", &ok);
@@ -83,6 +224,7 @@ static int load(Api *a, const char *dir, const char *id, char *uri, size_t n)
     *(void **)&a->set_real = sym(a->lib, "fmi2SetReal", &ok);
     *(void **)&a->do_step = sym(a->lib, "fmi2DoStep", &ok);
     *(void **)&a->terminate = sym(a->lib, "fmi2Terminate", &ok);
+    *(void **)&a->reset = sym(a->lib, "fmi2Reset", &ok);
     *(void **)&a->free_instance = sym(a->lib, "fmi2FreeInstance", &ok);
     *(void **)&a->get_state = sym(a->lib, "fmi2GetFMUstate", &ok);
     *(void **)&a->state_size = sym(a->lib, "fmi2SerializedFMUstateSize", &ok);
@@ -90,6 +232,35 @@ static int load(Api *a, const char *dir, const char *id, char *uri, size_t n)
     *(void **)&a->free_state = sym(a->lib, "fmi2FreeFMUstate", &ok);
     return ok;
 }
+
+/* ------------------------------------------------------------------ output */
+static char decimal_point = '.'; /* of the host's locale (-L) */
+
+/* %.17g with '.' whatever the host's locale. */
+static void put_num(double x)
+{
+    char buf[40];
+    snprintf(buf, sizeof buf, "%.17g", x);
+    if (decimal_point != '.')
+        for (char *p = buf; *p; ++p)
+            if (*p == decimal_point) *p = '.';
+    fputs(buf, stdout);
+}
+
+/* A number written with '.', whatever the host's locale. */
+static double parse_num(const char *text, char **end)
+{
+    char buf[64];
+    size_t n = strlen(text);
+    if (decimal_point == '.' || n >= sizeof buf) return strtod(text, end);
+    for (size_t i = 0; i <= n; ++i) buf[i] = text[i] == '.' ? decimal_point : text[i];
+    char *e;
+    const double x = strtod(buf, &e);
+    if (end) *end = (char *)text + (e - buf);
+    return x;
+}
+
+static double num(const char *text) { return parse_num(text, NULL); }
 
 static void logger(fmi2ComponentEnvironment env, fmi2String name, fmi2Status status,
                    fmi2String category, fmi2String message, ...)
@@ -105,38 +276,46 @@ static void logger(fmi2ComponentEnvironment env, fmi2String name, fmi2Status sta
 }
 
 static int failed;
+static int report_all; /* error mode: report fmi2OK too */
 
 static void check(fmi2Status s, const char *label)
 {
-    if (s != fmi2OK) {
-        printf("STATUS %s %d\n", label, (int)s);
-        failed = 1;
-    }
+    if (s != fmi2OK || report_all) printf("STATUS %s %d\n", label, (int)s);
+    if (s != fmi2OK) failed = 1;
 }
 
 static void print_row(int j, double t, const double *y, size_t n)
 {
     if (j) printf("I%d ", j);
-    printf("%.17g", t);
-    for (size_t i = 0; i < n; ++i) printf(" %.17g", y[i]);
-    printf("\n");
+    put_num(t);
+    for (size_t i = 0; i < n; ++i) {
+        putchar(' ');
+        put_num(y[i]);
+    }
+    putchar('\n');
 }
 
 static const fmi2CallbackFunctions CALLBACKS = {logger, calloc, free, NULL, NULL};
+
+static size_t output_vrs(int argc, char **argv, int first, fmi2ValueReference *vr)
+{
+    size_t n = argc > first ? (size_t)(argc - first) : 0;
+    if (n > MAX_OUT) n = MAX_OUT;
+    for (size_t i = 0; i < n; ++i) vr[i] = (fmi2ValueReference)atoi(argv[first + (int)i]);
+    return n;
+}
 
 /* ------------------------------------------------------------------ run mode */
 static int run(int argc, char **argv, int ninst)
 {
     const char *dir = argv[1], *id = argv[2];
     const int nsteps = atoi(argv[3]);
-    const double h = atof(argv[4]);
+    const double h = num(argv[4]);
     const fmi2ValueReference vr_in = (fmi2ValueReference)atoi(argv[5]);
-    const double u = atof(argv[6]), t_switch = atof(argv[7]);
-    size_t nout = (size_t)(argc - 8);
+    const double u = num(argv[6]), t_switch = num(argv[7]);
     fmi2ValueReference vr_out[MAX_OUT];
     double y[MAX_OUT];
-    if (nout > MAX_OUT) nout = MAX_OUT;
-    for (size_t i = 0; i < nout; ++i) vr_out[i] = (fmi2ValueReference)atoi(argv[8 + i]);
+    const size_t nout = output_vrs(argc, argv, 8, vr_out);
     char uri[4200];
     Api fmi;
     if (!load(&fmi, dir, id, uri, sizeof uri)) return 3;
@@ -149,7 +328,7 @@ static int run(int argc, char **argv, int ninst)
         if (!inst[j]) {
             printf("INSTANTIATE FAILED\n");
             for (int i = 0; i < j; ++i) fmi.free_instance(inst[i]);
-            dlclose(fmi.lib);
+            lib_close(fmi.lib);
             return 2;
         }
     }
@@ -175,19 +354,208 @@ static int run(int argc, char **argv, int ninst)
         check(fmi.terminate(inst[j]), "terminate");
         fmi.free_instance(inst[j]);
     }
-    dlclose(fmi.lib);
+    lib_close(fmi.lib);
+    fflush(stdout);
+    return failed ? 3 : 0;
+}
+
+/* ------------------------------------------------------------------ sweep mode */
+/* All numbers of a file, in order, any number per line (caller frees); NULL if unreadable. */
+static double *read_inputs(const char *path, int *n)
+{
+    FILE *fp = fopen(path, "r");
+    if (!fp) {
+        fprintf(stderr, "cannot open %s\n", path);
+        return NULL;
+    }
+    int cap = 1024;
+    double *u = malloc(sizeof(double) * (size_t)cap);
+    char line[1024];
+    *n = 0;
+    while (u && fgets(line, sizeof line, fp)) {
+        char *s = line, *end;
+        for (double x = parse_num(s, &end); u && end != s; x = parse_num(s, &end)) {
+            s = end;
+            if (*n == cap) {
+                double *more = realloc(u, sizeof(double) * (size_t)(cap *= 2));
+                if (!more) {
+                    free(u);
+                    u = NULL;
+                    break;
+                }
+                u = more;
+            }
+            u[(*n)++] = x;
+        }
+    }
+    fclose(fp);
+    return u;
+}
+
+static int sweep(int argc, char **argv)
+{
+    if (argc < 9) return 1;
+    const char *dir = argv[1], *id = argv[2];
+    const double h = num(argv[3]);
+    fmi2ValueReference vr_in[6];
+    int n_in = 0;
+    for (char *s = argv[5]; *s && n_in < 6;) { /* comma-separated input value references */
+        char *end;
+        vr_in[n_in++] = (fmi2ValueReference)strtol(s, &end, 10);
+        if (end == s) break;
+        s = *end == ',' ? end + 1 : end;
+    }
+    const fmi2ValueReference vr_par = (fmi2ValueReference)atoi(argv[6]);
+    int values[MAX_VALUES], nval = 0;
+    for (char *s = argv[7]; *s && nval < MAX_VALUES;) {
+        char *end;
+        values[nval++] = (int)strtol(s, &end, 10);
+        s = *end == ',' ? end + 1 : end;
+        if (end == s && *s) break;
+    }
+    fmi2ValueReference vr_out[MAX_OUT];
+    double y[MAX_OUT];
+    const size_t nout = output_vrs(argc, argv, 8, vr_out);
+    int n_numbers = 0;
+    double *u = read_inputs(argv[4], &n_numbers);
+    const int nsteps = n_numbers / n_in; /* a line per step: one number per input */
+    char uri[4200];
+    Api fmi;
+    if (!u || !load(&fmi, dir, id, uri, sizeof uri)) return 3;
+    for (int r = 0; r < nval; ++r) {
+        fmi2Component c = fmi.instantiate("sweep", fmi2CoSimulation, "", uri, &CALLBACKS,
+                                          fmi2False, fmi2False);
+        if (!c) {
+            printf("INSTANTIATE FAILED\n");
+            return 2;
+        }
+        printf("RUN %d\n", values[r]);
+        check(fmi.setup(c, fmi2False, 0.0, 0.0, fmi2False, 0.0), "setup");
+        check(fmi.enter(c), "enter");
+        check(fmi.set_integer(c, &vr_par, 1, &values[r]), "setInteger");
+        check(fmi.exit_init(c), "exit");
+        check(fmi.get_real(c, vr_out, nout, y), "getReal");
+        print_row(0, 0.0, y, nout);
+        for (int k = 0; k < nsteps; ++k) {
+            check(fmi.set_real(c, vr_in, (size_t)n_in, &u[k * n_in]), "setReal");
+            check(fmi.do_step(c, k * h, h, fmi2True), "doStep");
+            check(fmi.get_real(c, vr_out, nout, y), "getReal");
+            print_row(0, (k + 1) * h, y, nout);
+        }
+        check(fmi.terminate(c), "terminate");
+        fmi.free_instance(c);
+    }
+    free(u);
+    lib_close(fmi.lib);
+    fflush(stdout);
+    return failed ? 3 : 0;
+}
+
+/* ------------------------------------------------------------------ error mode */
+static void steps(Api *fmi, fmi2Component c, int n, const char *label)
+{
+    const fmi2ValueReference vr_out = 15; /* pelvis.a_x */
+    double y = NAN;
+    int ok = 1;
+    for (int k = 0; k < n; ++k) {
+        ok &= fmi->do_step(c, k * 0.001, 0.001, fmi2True) == fmi2OK;
+        ok &= fmi->get_real(c, &vr_out, 1, &y) == fmi2OK && isfinite(y);
+    }
+    printf("STEPS %s %d %s\n", label, n, ok ? "ok" : "failed");
+}
+
+static int errors(int argc, char **argv)
+{
+    if (argc < 5) return 1;
+    const char *dir = argv[1], *id = argv[2];
+    const fmi2ValueReference vr_in = (fmi2ValueReference)atoi(argv[3]);
+    const double value = num(argv[4]);
+    char uri[4200];
+    Api fmi;
+    report_all = 1;
+    if (!load(&fmi, dir, id, uri, sizeof uri)) return 3;
+    int (*provoke)(fmi2Component);
+    *(void **)&provoke = lib_sym(fmi.lib, "seatmodel_provoke_mujoco_error");
+    fmi2Component c = fmi.instantiate("errors", fmi2CoSimulation, "", uri, &CALLBACKS,
+                                      fmi2False, fmi2False);
+    if (!c || !provoke) {
+        printf("INSTANTIATE FAILED\n");
+        return 2;
+    }
+    check(fmi.setup(c, fmi2False, 0.0, 0.0, fmi2False, 0.0), "setup");
+    check(fmi.enter(c), "enter");
+    check(fmi.exit_init(c), "exit");
+    check(fmi.set_real(c, &vr_in, 1, &value), "setReal");
+    double back = NAN;
+    check(fmi.get_real(c, &vr_in, 1, &back), "getReal");
+    printf("VALUE ");
+    put_num(back);
+    putchar('\n');
+    check(fmi.do_step(c, 0.0, 0.001, fmi2True), "doStep");
+    check((fmi2Status)provoke(c), "provoke");
+    check(fmi.do_step(c, 0.001, 0.001, fmi2True), "doStepAfterError");
+    check(fmi.reset(c), "reset");
+    check(fmi.setup(c, fmi2False, 0.0, 0.0, fmi2False, 0.0), "setup2");
+    check(fmi.enter(c), "enter2");
+    check(fmi.exit_init(c), "exit2");
+    steps(&fmi, c, 10, "afterReset");
+    fmi2Component c2 = fmi.instantiate("second", fmi2CoSimulation, "", uri, &CALLBACKS,
+                                       fmi2False, fmi2False);
+    if (c2) {
+        check(fmi.setup(c2, fmi2False, 0.0, 0.0, fmi2False, 0.0), "setupSecond");
+        check(fmi.enter(c2), "enterSecond");
+        check(fmi.exit_init(c2), "exitSecond");
+        steps(&fmi, c2, 10, "second");
+        fmi.free_instance(c2);
+    } else {
+        printf("INSTANTIATE FAILED second\n");
+    }
+    fmi.free_instance(c);
+    lib_close(fmi.lib);
+    printf("SURVIVED\n");
+    fflush(stdout);
+    return 0;
+}
+
+/* ------------------------------------------------------------------ model mode */
+static int model_text(int argc, char **argv)
+{
+    const char *dir = argv[1], *id = argv[2];
+    char uri[4200];
+    Api fmi;
+    if (!load(&fmi, dir, id, uri, sizeof uri)) return 3;
+    const char *(*xml)(fmi2Component);
+    *(void **)&xml = lib_sym(fmi.lib, "seatmodel_model_xml");
+    fmi2Component c = fmi.instantiate("model", fmi2CoSimulation, "", uri, &CALLBACKS,
+                                      fmi2False, fmi2False);
+    if (!c || !xml) {
+        printf("INSTANTIATE FAILED\n");
+        return 2;
+    }
+    check(fmi.setup(c, fmi2False, 0.0, 0.0, fmi2False, 0.0), "setup");
+    check(fmi.enter(c), "enter");
+    for (int i = 3; i < argc; ++i) {
+        const char *eq = strchr(argv[i], '=');
+        if (!eq) return usage();
+        const fmi2ValueReference vr = (fmi2ValueReference)atoi(argv[i]);
+        if (strpbrk(eq + 1, ".eEnN")) {
+            const double x = num(eq + 1);
+            check(fmi.set_real(c, &vr, 1, &x), "setReal");
+        } else {
+            const int k = atoi(eq + 1);
+            check(fmi.set_integer(c, &vr, 1, &k), "setInteger");
+        }
+    }
+    check(fmi.exit_init(c), "exit");
+    const char *text = xml(c);
+    printf("XML\n%s\nEND\n", text ? text : "(none)"); /* the text has no final newline */
+    fmi.free_instance(c);
+    lib_close(fmi.lib);
     fflush(stdout);
     return failed ? 3 : 0;
 }
 
 /* ------------------------------------------------------------------ bench mode */
-static double now_s(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
 /* The libmujoco functions of the bare loop (opaque model and data). */
 typedef struct {
     void *(*load_model)(const char *, const void *);
@@ -204,13 +572,12 @@ typedef struct {
 static int load_mj(Mj *mj, const char *dir)
 {
     char path[4200];
-    snprintf(path, sizeof path, "%s/binaries/linux64/libmujoco.so.4.0.1", dir);
-    void *lib = dlopen(path, RTLD_NOW | RTLD_LOCAL);
-    if (!lib) lib = dlopen("libmujoco.so.4.0.1", RTLD_NOW | RTLD_NOLOAD);
-    if (!lib) {
-        fprintf(stderr, "dlopen libmujoco: %s\n", dlerror());
-        return 0;
-    }
+    snprintf(path, sizeof path, "%s" SEP "binaries" SEP PLATFORM SEP MUJOCO_LIB, dir);
+    Lib lib = lib_open(path);
+#ifndef _WIN32
+    if (!lib) lib = dlopen(MUJOCO_LIB, RTLD_NOW | RTLD_NOLOAD);
+#endif
+    if (!lib) return 0;
     int ok = 1;
     *(void **)&mj->load_model = sym(lib, "mj_loadModel", &ok);
     *(void **)&mj->make_data = sym(lib, "mj_makeData", &ok);
@@ -249,8 +616,9 @@ static int bare_model(const char *dir, Api *fmi, fmi2Component c, Mj *mj, void *
 {
     int64_t nstate = 0;
     int (*save)(fmi2Component, const char *);
-    *(void **)&save = dlsym(fmi->lib, "seatmodel_save_model");
-    char path[] = "/tmp/c_host_bench_model.mjb";
+    *(void **)&save = lib_sym(fmi->lib, "seatmodel_save_model");
+    char path[1024];
+    temp_path(path, sizeof path, "c_host_bench_model.mjb");
     double *x = integration_state(fmi, c, &nstate);
     int ok = save && x && load_mj(mj, dir) && save(c, path) == 0;
     *m = ok ? mj->load_model(path, NULL) : NULL;
@@ -322,24 +690,67 @@ static int bench(const char *dir, const char *id, int nsteps, int contact_model)
     mj.delete_model(m);
     fmi.terminate(c);
     fmi.free_instance(c);
-    dlclose(fmi.lib);
+    lib_close(fmi.lib);
     return failed ? 3 : 0;
 }
 
-int main(int argc, char **argv)
+/* ------------------------------------------------------------------ main */
+static int usage(void)
 {
+    fprintf(stderr,
+            "usage: c_host [-L locale] [-i 1..8] dir id nsteps h vr_in u t_switch vr_out...\n"
+            "       c_host [-L locale] -s dir id h inputs_file vr_in vr_par v1,v2,.. vr_out...\n"
+            "       c_host [-L locale] -e dir id vr_in value\n"
+            "       c_host [-L locale] -x dir id vr=value...\n"
+            "       c_host -b dir id nsteps [contact_model]\n");
+    return 1;
+}
+
+static int host_main(int argc, char **argv)
+{
+    if (argc > 2 && strcmp(argv[1], "-L") == 0) {
+        const char *name = setlocale(LC_ALL, argv[2]);
+        decimal_point = localeconv()->decimal_point[0];
+        printf("LOCALE %s %c\n", name ? name : "(failed)", decimal_point);
+        argv += 2;
+        argc -= 2;
+    }
     if (argc >= 5 && strcmp(argv[1], "-b") == 0)
         return bench(argv[2], argv[3], atoi(argv[4]), argc > 5 ? atoi(argv[5]) : 2);
+    if (argc >= 2 && strcmp(argv[1], "-s") == 0)
+        return argc >= 10 ? sweep(argc - 1, argv + 1) : usage();
+    if (argc >= 2 && strcmp(argv[1], "-e") == 0)
+        return argc >= 6 ? errors(argc - 1, argv + 1) : usage();
+    if (argc >= 2 && strcmp(argv[1], "-x") == 0)
+        return argc >= 4 ? model_text(argc - 1, argv + 1) : usage();
     int ninst = 1;
     if (argc > 2 && strcmp(argv[1], "-i") == 0) {
         ninst = atoi(argv[2]);
         argv += 2;
         argc -= 2;
     }
-    if (argc < 9 || ninst < 1 || ninst > MAX_INST) {
-        fprintf(stderr, "usage: c_host [-i 1..8] dir id nsteps h vr_in u t_switch vr_out...\n"
-                        "       c_host -b dir id nsteps [contact_model]\n");
-        return 1;
-    }
+    if (argc < 9 || ninst < 1 || ninst > MAX_INST) return usage();
     return run(argc, argv, ninst);
 }
+
+#ifdef _WIN32
+/* The command line as UTF-8 (main's argv is in the ANSI code page). */
+int main(void)
+{
+    int argc = 0;
+    wchar_t **wargv = CommandLineToArgvW(GetCommandLineW(), &argc);
+    char **argv = calloc((size_t)argc + 1, sizeof(char *));
+    if (!wargv || !argv) return 1;
+    for (int i = 0; i < argc; ++i) {
+        const int n = WideCharToMultiByte(CP_UTF8, 0, wargv[i], -1, NULL, 0, NULL, NULL);
+        argv[i] = malloc((size_t)(n > 0 ? n : 1));
+        if (!argv[i]) return 1;
+        argv[i][0] = 0;
+        WideCharToMultiByte(CP_UTF8, 0, wargv[i], -1, argv[i], n, NULL, NULL);
+    }
+    _setmode(_fileno(stdout), _O_BINARY); /* "\n", as on Linux */
+    return host_main(argc, argv);
+}
+#else
+int main(int argc, char **argv) { return host_main(argc, argv); }
+#endif

@@ -15,11 +15,14 @@
  *   - the error state (unstable model, MuJoCo error, non-finite outputs) refuses fmi2DoStep
  *     until fmi2SetFMUstate or fmi2Reset; fmi2Reset restores every start value.
  *
- * Each call runs in the "C" locale (uselocale, this thread only): numbers are read and
- * written with '.' whatever locale the host set.
+ * Numbers are read and written with '.' whatever locale the host set (platform.h: each
+ * call runs in the "C" locale of its thread on Linux; sm_fmt and sm_strtod).
  */
 #define _GNU_SOURCE
-#include <locale.h>
+#if defined(_WIN32) && !defined(__USE_MINGW_ANSI_STDIO)
+#define __USE_MINGW_ANSI_STDIO 1 /* mingw's correctly rounded printf and strtod */
+#endif
+#include <ctype.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdint.h>
@@ -29,8 +32,8 @@
 
 #include "fmi2Functions.h"
 #include "model.h"
+#include "platform.h"
 
-#define SM_EXPORT __attribute__((visibility("default")))
 #define INST_MAGIC 0x534d4649u  /* "SMFI" */
 #define STATE_MAGIC 0x534d5354u /* "SMST" */
 #define STATE_VERSION 1
@@ -53,7 +56,8 @@ typedef struct {
     size_t n_categories;
     fmi2Status worst; /* worst status logged during the current call */
     char *pending;    /* fmi2OK message of fmi2Instantiate, delivered once logging is on */
-    locale_t c_locale, saved_locale;
+    SmCLocale c_locale;   /* the "C" locale of this instance's calls */
+    SmLocaleScope scope;  /* what the current call saved (begin, end) */
     Mode mode;
     double start_time;                   /* s; FMU time = start_time + model time */
     double inputs[SM_N_INPUTS];          /* m/s2, rad/s2 */
@@ -87,8 +91,8 @@ static Num py_repr(double x)
     }
     char e[40], digits[24];
     for (int p = 1; p <= 17; ++p) {
-        snprintf(e, sizeof e, "%.*e", p - 1, x);
-        if (strtod(e, NULL) == x) break;
+        sm_fmt(e, sizeof e, "%.*e", p - 1, x);
+        if (sm_strtod(e, NULL) == x) break;
     }
     const char *q = e + (e[0] == '-');
     int nd = 0;
@@ -170,7 +174,7 @@ static void deliver(Inst *w, fmi2Status s, const char *text)
 }
 
 static void logf_status(Inst *w, fmi2Status s, const char *fmt, ...)
-    __attribute__((format(printf, 3, 4)));
+    __attribute__((format(gnu_printf, 3, 4)));
 static void logf_status(Inst *w, fmi2Status s, const char *fmt, ...)
 {
     char buf[MSG_LEN];
@@ -202,14 +206,14 @@ static Inst *begin(fmi2Component c)
     Inst *w = inst_of(c);
     if (!w) return NULL;
     w->worst = fmi2OK;
-    w->saved_locale = w->c_locale ? uselocale(w->c_locale) : (locale_t)0;
+    sm_c_locale_enter(&w->c_locale, &w->scope);
     return w;
 }
 
 /* End the call: the worse of its own status and the worst it logged (fmi2Error at most). */
 static fmi2Status end(Inst *w, fmi2Status s)
 {
-    if (w->c_locale) uselocale(w->saved_locale);
+    sm_c_locale_leave(&w->c_locale, &w->scope);
     fmi2Status logged = w->worst > fmi2Error ? fmi2Error : w->worst;
     return logged > s ? logged : s;
 }
@@ -233,23 +237,35 @@ static int hex_digit(char ch)
 }
 
 /* fmuResourceLocation as a path: file:///p, file://host/p, file:/p (percent-decoded) or a
- * plain path; no trailing '/'. Caller frees. */
+ * plain path (as it is); no trailing '/'. On Windows, file:///C:/p and file:/C:/p give
+ * C:/p, file://localhost/C:/p too, and file://server/share/p the UNC path //server/share/p
+ * (elsewhere the host part is dropped). Caller frees. */
 static char *uri_to_path(const char *uri)
 {
     const char *p = uri;
+    int unc = 0; /* Windows: p starts with the server of a UNC path */
     if (strncmp(p, "file://", 7) == 0) {
         p += 7;
         if (*p != '/') { /* file://host/path */
             const char *slash = strchr(p, '/');
+#ifdef _WIN32
+            unc = !(slash && slash - p == 9 && _strnicmp(p, "localhost", 9) == 0);
+            if (!unc) p = slash;
+#else
             p = slash ? slash : p;
+#endif
         }
     } else if (strncmp(p, "file:", 5) == 0) {
         p += 5;
     }
     const int uri_form = p != uri;
-    char *out = malloc(strlen(p) + 1);
+    char *out = malloc(strlen(p) + 3);
     if (!out) return NULL;
     size_t k = 0;
+    if (unc) {
+        out[k++] = '/';
+        out[k++] = '/';
+    }
     for (; *p; ++p) {
         int hi = -1, lo = -1;
         if (uri_form && p[0] == '%' && (hi = hex_digit(p[1])) >= 0 &&
@@ -261,7 +277,16 @@ static char *uri_to_path(const char *uri)
         }
     }
     out[k] = 0;
+#ifdef _WIN32
+    if (uri_form && out[0] == '/' && isalpha((unsigned char)out[1]) && out[2] == ':' &&
+        (out[3] == '/' || out[3] == '\\' || out[3] == 0)) { /* "/C:/p": drive path */
+        memmove(out, out + 1, k);
+        --k;
+    }
+    while (k > 3 && (out[k - 1] == '/' || out[k - 1] == '\\')) out[--k] = 0;
+#else
     while (k > 1 && out[k - 1] == '/') out[--k] = 0;
+#endif
     return out;
 }
 
@@ -297,7 +322,7 @@ static void inst_free(Inst *w)
     free(w->pending);
     free(w->resources);
     free(w->name);
-    if (w->c_locale) freelocale(w->c_locale);
+    sm_c_locale_free(&w->c_locale);
     w->magic = 0;
     free(w);
 }
@@ -332,7 +357,7 @@ FMI2_Export fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuT
         return NULL;
     }
     snprintf(msg, sizeof msg, "%s/models/index.txt", w->resources);
-    FILE *fp = fopen(msg, "r");
+    FILE *fp = sm_fopen(msg, "r");
     if (!fp) {
         char text[MSG_LEN + 100];
         snprintf(text, sizeof text, "fmi2Instantiate: no model index %s (resources from "
@@ -342,11 +367,18 @@ FMI2_Export fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuT
         return NULL;
     }
     fclose(fp);
+    if (!sm_mujoco_load(msg, sizeof msg)) { /* before any MuJoCo call (platform.h) */
+        char text[MSG_LEN + 100];
+        snprintf(text, sizeof text, "fmi2Instantiate: cannot use MuJoCo: %s", msg);
+        pre_log(functions, instanceName, text);
+        inst_free(w);
+        return NULL;
+    }
     w->magic = INST_MAGIC;
     w->logger = functions->logger;
     w->env = functions->componentEnvironment;
     w->logging_on = loggingOn ? 1 : 0;
-    w->c_locale = newlocale(LC_ALL_MASK, "C", (locale_t)0);
+    sm_c_locale_new(&w->c_locale);
     w->log = (SmLog){model_log, w};
     start_values(w);
     snprintf(msg, sizeof msg, "%s: native FMU (C over MuJoCo %s, no Python); resources %s",

@@ -12,6 +12,9 @@
  * No allocation per step: everything is sized when the model is compiled.
  */
 #define _GNU_SOURCE
+#if defined(_WIN32) && !defined(__USE_MINGW_ANSI_STDIO)
+#define __USE_MINGW_ANSI_STDIO 1 /* mingw's correctly rounded printf and strtod */
+#endif
 #include <errno.h>
 #include <math.h>
 #include <setjmp.h>
@@ -20,14 +23,9 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include <mujoco/mujoco.h>
-
 #include "model.h"
-
-/* libmujoco's thread-local log handler: not in the public headers (MuJoCo's Python
- * bindings use it the same way). Installs `handler` for the calling thread only, in
- * priority over the global one, and returns the previous thread-local handler. */
-MJAPI mjfLogHandler _mjPRIVATE_setTlsLogHandler(mjfLogHandler handler);
+#include "mujoco_api.h" /* <mujoco/mujoco.h>; on win64, MuJoCo through a table (platform.c) */
+#include "platform.h"
 
 #define N_DRIVE 6                 /* seat-base drive actuators = ctrl[0..5], one per input */
 #define STATE_SPEC mjSTATE_INTEGRATION
@@ -44,6 +42,15 @@ static const char OCCUPANT_JOINT[] = "pelvis_free"; /* free joint of the occupan
 static const char *const SETPOINT_PREFIXES[] = {"pid_", "head_space_"};
 
 /* ==================================================================== MuJoCo errors */
+/* A MuJoCo error longjmps from the log handler, through MuJoCo's frames, back to
+ * run_guarded. linux64: glibc's longjmp restores the registers (as for any C library).
+ * win64: mingw's setjmp is msvcrt's _setjmp with this frame, and its longjmp unwinds the
+ * stack to it, the Windows way (RtlUnwindEx over the x64 unwind data that every function
+ * has: MSVC's mujoco.dll frames and mingw's alike, GCC emits SEH unwind data), so MuJoCo's
+ * frames are left as its own error handling would leave them. Tested under wine with the
+ * MuJoCo-error test hook (tests/fmu/test_win64.py).
+ * tls_guard is __thread: native TLS on Linux, GCC's emulated TLS (in the statically
+ * linked libgcc, over TlsAlloc) with mingw. */
 typedef struct Guard {
     jmp_buf jump;
     const SmLog *log;
@@ -109,7 +116,7 @@ static int run_guarded(const SmLog *log, GuardedFn fn, void *arg, char *err, siz
 /* The whole file, NUL-terminated (caller frees), or NULL with err set. */
 static char *read_file(const char *path, size_t *size, char *err, size_t n_err)
 {
-    FILE *fp = fopen(path, "rb");
+    FILE *fp = sm_fopen(path, "rb");
     if (!fp) {
         snprintf(err, n_err, "cannot open %s: %s", path, strerror(errno));
         return NULL;
@@ -188,7 +195,7 @@ static int tok_int(char **s, int *v)
 static int tok_double(char **s, double *v)
 {
     char *e;
-    *v = strtod(*s, &e);
+    *v = sm_strtod(*s, &e);
     if (e == *s) return 0;
     *s = e;
     return 1;
@@ -433,7 +440,7 @@ static char *instantiate_xml(const char *templ, char *par_text, const char *par_
         const char *at = strstr(p, "@@");
         memcpy(xml + len, p, (size_t)(at - p));
         len += (size_t)(at - p);
-        len += (size_t)snprintf(xml + len, cap - len, "%.17g", values[k]);
+        len += (size_t)sm_fmt(xml + len, cap - len, "%.17g", values[k]);
         p = at + 2;
     }
     if (xml) memcpy(xml + len, p, strlen(p) + 1);
@@ -1011,8 +1018,10 @@ static int build_body(void *arg, char *err, size_t n_err)
                  sm->base, sm->base);
     } else {
         if (!settle(sm, err, n_err)) return SM_FAILED;
-        snprintf(sm->origin, sizeof sm->origin, "%s.xml, settled here (%g s simulated: "
-                 "non-default continuous parameters)", sm->base, SM_SETTLE_S + 2.0);
+        char num[32];
+        sm_fmt(num, sizeof num, "%g", SM_SETTLE_S + 2.0);
+        snprintf(sm->origin, sizeof sm->origin, "%s.xml, settled here (%s s simulated: "
+                 "non-default continuous parameters)", sm->base, num);
     }
     program_bind_sd0(&sm->out, sm->sd0);
     reset_body(sm);
@@ -1136,21 +1145,23 @@ static int step_body(void *arg, char *err, size_t n_err)
     mjModel *m = sm->m;
     mjData *d = sm->d;
     const double h = sm->h, dt = a->dt;
-    if (!(dt / h < 1e15)) { /* (long) of more would be undefined; Python would not end */
-        snprintf(err, n_err, "step size %g s is more than 1e15 physics steps", dt);
+    if (!(dt / h < 1e15)) { /* (long long) of more would be undefined; Python would not end */
+        char num[32];
+        sm_fmt(num, sizeof num, "%g", dt);
+        snprintf(err, n_err, "step size %s s is more than 1e15 physics steps", num);
         return SM_FAILED;
     }
     for (int i = 0; i < N_DRIVE; ++i) d->ctrl[i] = a->inputs[i] + sm->bias[i];
     const double target = d->time + dt;
-    long n_full;
+    long long n_full; /* long is 32 bits on win64 */
     if (fabs(dt - h) <= 1e-9 * h) {
         n_full = 1;
     } else {
-        n_full = (long)rint(dt / h);
+        n_full = (long long)rint(dt / h);
         if (fabs(dt - (double)n_full * h) > 1e-9 * h) /* not a whole number of steps */
-            n_full = (long)floor(dt / h);
+            n_full = (long long)floor(dt / h);
     }
-    for (long k = 0; k < n_full; ++k) physics_step(sm);
+    for (long long k = 0; k < n_full; ++k) physics_step(sm);
     const double rest = target - d->time;
     if (rest > 1e-6 * h) {
         m->opt.timestep = rest;
@@ -1159,8 +1170,10 @@ static int step_body(void *arg, char *err, size_t n_err)
     }
     d->time = target;
     if (!state_ok(sm)) {
-        snprintf(err, n_err, "the model went unstable at t = %.4f s (non-finite or excessive "
-                 "state); reduce solver.dt or the input", d->time);
+        char num[48];
+        sm_fmt(num, sizeof num, "%.4f", d->time);
+        snprintf(err, n_err, "the model went unstable at t = %s s (non-finite or excessive "
+                 "state); reduce solver.dt or the input", num);
         return SM_UNSTABLE;
     }
     return SM_OK;

@@ -15,20 +15,37 @@ once, in Python:
 (copied next to the library, found through RPATH ``$ORIGIN``) and checks the result: only
 ``fmi2*`` and ``seatmodel_*`` exported, no libpython, no glibc symbol version newer than
 libmujoco itself requires.
+
+:func:`compile_seated_human_win64` cross-compiles the same sources with mingw-w64 into
+``SeatedHuman.dll`` for ``binaries/win64/``, next to the ``mujoco.dll`` of the ``mujoco``
+release's Windows wheel (:func:`win64_mujoco`: downloaded once with pip, then cached, so
+later builds work offline). The DLL has no import of ``mujoco.dll``: it loads the one beside
+itself by full path (``fmu_src/seated_human/platform.c``). :func:`check_win64_binary` makes
+sure it imports nothing but Windows and its C runtime, and that ``mujoco.dll`` needs no
+more than Windows and the Microsoft Visual C++ runtime. :func:`compile_platforms` builds
+every platform the machine can build; without mingw-w64 it says how to install it and
+builds linux64 only.
 """
 
 from __future__ import annotations
 
+import hashlib
 import json
+import os
 import re
 import shutil
 import subprocess
+import sys
+import tempfile
+import zipfile
 from pathlib import Path
-from typing import Iterable
+from typing import Callable, Iterable, Sequence
 
 from seatmodel.errors import FmuError
 
-__all__ = ["MODEL_IDENTIFIER", "compile_seated_human", "fmu_src_dir", "write_config_header"]
+__all__ = ["MODEL_IDENTIFIER", "PLATFORMS", "check_win64_binary", "compile_platforms",
+           "compile_seated_human", "compile_seated_human_win64", "fmu_src_dir", "mingw_missing",
+           "win64_mujoco", "write_config_header"]
 
 MODEL_IDENTIFIER = "SeatedHuman"
 C_FLAGS = ("-O2", "-fPIC", "-shared", "-fvisibility=hidden", "-ffp-contract=off",
@@ -36,6 +53,30 @@ C_FLAGS = ("-O2", "-fPIC", "-shared", "-fvisibility=hidden", "-ffp-contract=off"
 """Compiler flags. ``-ffp-contract=off``: no fused multiply-add, so that every product and
 sum is rounded as in the Python runtime (bit-identical numbers)."""
 EXPORT_RE = re.compile(r"^(fmi2\w+|seatmodel_\w+)$")
+HOST_ONLY = ("c_host.c",)
+"""Sources of ``fmu_src/seated_human`` that are not part of the library (test hosts)."""
+
+PLATFORMS = ("linux64", "win64")
+WIN64_CC = "x86_64-w64-mingw32-gcc"
+WIN64_OBJDUMP = "x86_64-w64-mingw32-objdump"
+MINGW_INSTALL = "apt-get install gcc-mingw-w64-x86-64 wine"
+"""How to get the win64 toolchain (and wine, to test it) on Debian/Ubuntu."""
+WIN64_C_FLAGS = ("-O2", "-shared", "-ffp-contract=off", "-std=gnu11", "-Wall", "-Wextra",
+                 "-D__USE_MINGW_ANSI_STDIO=1")
+"""win64 compiler flags: those of linux64 that apply to a DLL (exports are ``dllexport``
+ones, platform.h), and mingw's own correctly rounded printf/strtod (also set in the
+sources), so that the MJCF text is the same as on Linux."""
+WIN64_LINK_FLAGS = ("-s", "-static-libgcc", "-Wl,--no-undefined", "-Wl,--no-insert-timestamp",
+                    "-Wl,--disable-auto-image-base")
+"""``-static-libgcc``: no libgcc_s DLL to ship (the win32-thread mingw needs no winpthread
+either); ``--no-insert-timestamp`` and a fixed image base (not one hashed from the output
+path; the DLL is relocatable anyway): the same sources give the same DLL (and FMU GUID)."""
+WIN64_SYSTEM_DLLS = re.compile(r"^(kernel32\.dll|msvcrt\.dll|ucrtbase\.dll|"
+                               r"api-ms-win-crt-[a-z0-9-]+\.dll)$", re.IGNORECASE)
+"""What SeatedHuman.dll may import: Windows itself and the C runtime every Windows has."""
+WIN64_MSVC_RUNTIME = re.compile(r"^(vcruntime140(_1)?\.dll|msvcp140(_[a-z0-9_]+)?\.dll)$",
+                                re.IGNORECASE)
+"""What mujoco.dll may import besides: the Microsoft Visual C++ 2015-2022 runtime."""
 
 
 def fmu_src_dir() -> Path:
@@ -249,6 +290,15 @@ def check_binary(so: Path, libmujoco: Path) -> None:
         raise FmuError(f"{so.name}: " + "; ".join(problems))
 
 
+def _library_sources() -> tuple[Path, list[Path]]:
+    """(``fmu_src/seated_human``, its library sources): the same for every platform."""
+    src = fmu_src_dir() / "seated_human"
+    sources = sorted(p for p in src.glob("*.c") if p.name not in HOST_ONLY)
+    if not sources:
+        raise FmuError(f"no C sources in {src}")
+    return src, sources
+
+
 def compile_seated_human(build_dir: Path, *, cc: str = "gcc",
                          extra_flags: Iterable[str] = ()) -> list[Path]:
     """Compile ``fmu_src/seated_human/*.c`` (host ``c_host.c`` excluded) into
@@ -258,10 +308,7 @@ def compile_seated_human(build_dir: Path, *, cc: str = "gcc",
     Raises :class:`FmuError` with the compiler output on failure or any warning."""
     build_dir = Path(build_dir)
     build_dir.mkdir(parents=True, exist_ok=True)
-    src = fmu_src_dir() / "seated_human"
-    sources = sorted(p for p in src.glob("*.c") if p.name != "c_host.c")
-    if not sources:
-        raise FmuError(f"no C sources in {src}")
+    src, sources = _library_sources()
     include = build_dir / "include"
     write_config_header(include / "config.h")
     libmujoco, mj_include = _mujoco_paths()
@@ -275,3 +322,218 @@ def compile_seated_human(build_dir: Path, *, cc: str = "gcc",
         shutil.copy2(libmujoco, copied)
     check_binary(so, copied)
     return [so, copied]
+
+
+# ------------------------------------------------------------------ win64
+def mingw_missing() -> str | None:
+    """Why the win64 library cannot be built here (``None``: it can)."""
+    for tool in (WIN64_CC, WIN64_OBJDUMP):
+        if shutil.which(tool) is None:
+            return f"{tool} not found (install mingw-w64: {MINGW_INSTALL})"
+    return None
+
+
+def cache_dir() -> Path:
+    """Where downloads for the build are kept: ``$SEATMODEL_CACHE``, else
+    ``$XDG_CACHE_HOME/seatmodel``, else ``~/.cache/seatmodel``."""
+    if os.environ.get("SEATMODEL_CACHE"):
+        return Path(os.environ["SEATMODEL_CACHE"])
+    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+    return Path(base) / "seatmodel"
+
+
+def _sha256(path: Path) -> str:
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+
+
+def _header_version(include: Path) -> int:
+    text = (include / "mujoco" / "mujoco.h").read_text(encoding="utf-8", errors="replace")
+    m = re.search(r"#define\s+mjVERSION_HEADER\s+(\d+)", text)
+    if not m:
+        raise FmuError(f"no mjVERSION_HEADER in {include / 'mujoco' / 'mujoco.h'}")
+    return int(m.group(1))
+
+
+def win64_mujoco(cache: Path | None = None) -> Path:
+    """Directory holding ``mujoco.dll`` and ``include/`` of the Windows (win_amd64) wheel of
+    the installed ``mujoco`` version: the one the Python model runs on.
+
+    Downloaded once with ``pip download`` (the ``mujoco`` wheel, or ``mujoco-core`` where
+    the DLL lives since MuJoCo 4) into ``cache`` (default :func:`cache_dir`), then used
+    offline; ``source.json`` records the wheel and the DLL's SHA-256, checked on each use.
+    Raises :class:`FmuError` if it is neither cached nor downloadable.
+    """
+    import mujoco
+
+    version = mujoco.__version__
+    root = Path(cache or cache_dir()) / f"mujoco-{version}-win_amd64"
+    record = root / "source.json"
+    if record.is_file() and (root / "mujoco.dll").is_file():
+        info = json.loads(record.read_text())
+        if info.get("mujoco.dll sha256") != _sha256(root / "mujoco.dll"):
+            raise FmuError(f"{root / 'mujoco.dll'} does not match {record}: delete {root} "
+                           "to download it again")
+        return root
+    py = f"{sys.version_info.major}.{sys.version_info.minor}"
+    tried = []
+    with tempfile.TemporaryDirectory(prefix="seatmodel_mujoco_win_") as tmp:
+        for dist in ("mujoco", "mujoco-core"):
+            dest = Path(tmp) / dist
+            cmd = [sys.executable, "-m", "pip", "download", "--quiet", "--only-binary=:all:",
+                   "--platform", "win_amd64", "--python-version", py, "--no-deps",
+                   f"{dist}=={version}", "-d", str(dest)]
+            res = subprocess.run(cmd, capture_output=True, text=True)
+            if res.returncode != 0:
+                tried.append(f"{' '.join(cmd[2:])}: {(res.stderr or res.stdout).strip()}")
+                continue
+            for wheel in sorted(dest.glob("*.whl")):
+                with zipfile.ZipFile(wheel) as z:
+                    names = z.namelist()
+                    if "mujoco/mujoco.dll" not in names:
+                        tried.append(f"{wheel.name} has no mujoco/mujoco.dll")
+                        continue
+                    part = root.with_name(root.name + ".part")
+                    shutil.rmtree(part, ignore_errors=True)
+                    (part / "include").mkdir(parents=True)
+                    (part / "mujoco.dll").write_bytes(z.read("mujoco/mujoco.dll"))
+                    for name in names:
+                        if name.startswith("mujoco/include/") and not name.endswith("/"):
+                            out = part / "include" / name[len("mujoco/include/"):]
+                            out.parent.mkdir(parents=True, exist_ok=True)
+                            out.write_bytes(z.read(name))
+                    (part / "source.json").write_text(json.dumps({
+                        "wheel": wheel.name, "wheel sha256": _sha256(wheel),
+                        "mujoco.dll sha256": _sha256(part / "mujoco.dll")}, indent=1) + "\n")
+                    shutil.rmtree(root, ignore_errors=True)
+                    os.replace(part, root)
+                    return root
+    raise FmuError(f"cannot get mujoco.dll {version} for win64 (no network? it is cached in "
+                   f"{root} after one download):\n  " + "\n  ".join(tried))
+
+
+def _pe_dump(dll: Path) -> str:
+    return _run([WIN64_OBJDUMP, "-p", str(dll)], f"{WIN64_OBJDUMP} -p {dll.name}")
+
+
+def pe_imports(dll: Path) -> list[str]:
+    """The DLLs ``dll`` imports (its import table; delay imports would not be listed, and
+    none are used)."""
+    return re.findall(r"^\s*DLL Name:\s*(\S+)", _pe_dump(dll), re.MULTILINE)
+
+
+def pe_exports(dll: Path) -> list[str]:
+    """The names ``dll`` exports."""
+    text = _pe_dump(dll)
+    if "[Ordinal/Name Pointer] Table" not in text:
+        return []
+    names = []
+    for line in text.split("[Ordinal/Name Pointer] Table", 1)[1].splitlines()[1:]:
+        m = re.match(r"\s*\[\s*\d+\]\s+(\S+)\s*$", line)
+        if not m:
+            break
+        names.append(m.group(1))
+    return names
+
+
+def check_win64_binary(dll: Path, mujoco_dll: Path) -> None:
+    """Raise :class:`FmuError` naming every problem if ``dll`` imports anything but Windows
+    and its C runtime (mujoco.dll included: it must be loaded by full path, not found by
+    the loader's search), exports anything but ``fmi2*`` / ``seatmodel_*``, or if
+    ``mujoco_dll`` needs more than Windows and the Microsoft Visual C++ runtime."""
+    problems = []
+    for name in pe_imports(dll):
+        if name.lower() == "mujoco.dll":
+            problems.append("imports mujoco.dll (the Windows loader would search for it by "
+                            "name; platform.c loads the one beside the DLL)")
+        elif not WIN64_SYSTEM_DLLS.match(name):
+            problems.append(f"imports {name}, which neither Windows nor the FMU provides")
+    exports = pe_exports(dll)
+    if not any(n == "fmi2DoStep" for n in exports):
+        problems.append("does not export fmi2DoStep")
+    problems += [f"exports {n} (only fmi2* and seatmodel_* may be exported)"
+                 for n in exports if not EXPORT_RE.match(n)]
+    problems += [f"{mujoco_dll.name} imports {n} (neither Windows nor the MSVC runtime)"
+                 for n in pe_imports(mujoco_dll)
+                 if not (WIN64_SYSTEM_DLLS.match(n) or WIN64_MSVC_RUNTIME.match(n))]
+    if problems:
+        raise FmuError(f"{dll.name}: " + "; ".join(problems))
+
+
+def compile_seated_human_win64(build_dir: Path, *, cc: str = WIN64_CC,
+                               extra_flags: Iterable[str] = (),
+                               cache: Path | None = None) -> list[Path]:
+    """Cross-compile the library sources of :func:`compile_seated_human` with mingw-w64 into
+    ``build_dir/SeatedHuman.dll``, copy ``mujoco.dll`` (:func:`win64_mujoco`) next to it
+    and check both (:func:`check_win64_binary`). Returns ``[SeatedHuman.dll, mujoco.dll]``.
+    Raises :class:`FmuError` on any compiler diagnostic, import or export problem."""
+    import mujoco
+
+    build_dir = Path(build_dir)
+    build_dir.mkdir(parents=True, exist_ok=True)
+    src, sources = _library_sources()
+    include = build_dir / "include"
+    write_config_header(include / "config.h")
+    mj = win64_mujoco(cache)
+    if _header_version(mj / "include") != mujoco.mj_version():
+        raise FmuError(f"{mj}: headers of MuJoCo {_header_version(mj / 'include')}, the "
+                       f"Python model runs MuJoCo {mujoco.mj_version()}")
+    dll = build_dir / f"{MODEL_IDENTIFIER}.dll"
+    cmd = [cc, *WIN64_C_FLAGS, *extra_flags, f"-I{include}", f"-I{src}",
+           f"-I{mj / 'include'}", f"-I{_fmi2_headers()}", "-o", str(dll), *map(str, sources),
+           *WIN64_LINK_FLAGS]
+    try:
+        _run(cmd, f"compiling {dll.name}")
+    except FmuError as exc:
+        if "undefined reference to `__imp_" in str(exc):
+            raise FmuError(f"{exc}\n(a MuJoCo function the FMU calls must be listed in "
+                           "SM_MUJOCO_FUNCTIONS and mapped in fmu_src/seated_human/"
+                           "mujoco_api.h)") from None
+        raise
+    copied = build_dir / "mujoco.dll"
+    shutil.copy2(mj / "mujoco.dll", copied)
+    check_win64_binary(dll, copied)
+    return [dll, copied]
+
+
+def compile_platforms(build_dir: Path, platforms: Sequence[str] | None = None, *,
+                      log: Callable[[str], None] | None = None) -> dict[str, list[Path]]:
+    """The FMU's binaries for each platform: ``{"linux64": [...], "win64": [...]}``, built
+    in ``build_dir/<platform>``.
+
+    ``platforms=None``: linux64, and win64 if this machine has mingw-w64 and MuJoCo's
+    Windows DLL (cached, or downloadable now); if not, ``log`` (default: stderr) says why
+    (how to install mingw-w64) and the FMU is linux64 only. Naming the platforms makes each
+    of them required (:class:`FmuError` if it cannot be built). A compiler or check
+    failure is an error either way.
+    """
+    if log is None:
+        def log(text: str) -> None:
+            print(text, file=sys.stderr)
+    wanted = list(PLATFORMS if platforms is None else platforms)
+    unknown = [p for p in wanted if p not in PLATFORMS]
+    if unknown or not wanted:
+        raise FmuError(f"platforms {wanted}: choose from {list(PLATFORMS)}")
+    build_dir = Path(build_dir)
+    out = {}
+    if "linux64" in wanted:
+        out["linux64"] = compile_seated_human(build_dir / "linux64")
+    if "win64" in wanted:
+        why = mingw_missing()
+        if why is None and platforms is None:
+            try:  # a first build offline: no mujoco.dll to ship yet
+                win64_mujoco()
+            except FmuError as exc:
+                why = str(exc)
+        if why is None:
+            out["win64"] = compile_seated_human_win64(build_dir / "win64")
+        elif platforms is None:
+            log(f"warning: SeatedHuman.fmu is built for linux64 only: {why}")
+        else:
+            raise FmuError(f"cannot build SeatedHuman for win64: {why}")
+    if "linux64" in out and "win64" in out:
+        linux = {n for d, _, n in _dynamic_symbols(out["linux64"][0]) if d}
+        win = set(pe_exports(out["win64"][0]))
+        if linux != win:
+            raise FmuError(f"linux64 and win64 export different functions: only linux64 "
+                           f"{sorted(linux - win)}, only win64 {sorted(win - linux)}")
+    return out

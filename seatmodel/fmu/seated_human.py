@@ -1,10 +1,12 @@
 """Build the native SeatedHuman.fmu: a C library over libmujoco and the model's data.
 
-:func:`build_seated_human` compiles ``fmu_src/seated_human`` (see
-:func:`seatmodel.fmu.native_build.compile_seated_human`), writes the model files of every
-enumeration combination (:func:`seatmodel.fmu.model_files.write_model_files`) and the
-``modelDescription.xml`` of the contract's variable table, zips them into an FMU and
-validates it with fmpy. The FMU holds no Python: ``resources/`` is data only.
+:func:`build_seated_human` compiles ``fmu_src/seated_human`` for every platform this machine
+can build (:func:`seatmodel.fmu.native_build.compile_platforms`: ``binaries/linux64/``
+always, ``binaries/win64/`` with mingw-w64), writes the model files of every enumeration
+combination (:func:`seatmodel.fmu.model_files.write_model_files`) and the
+``modelDescription.xml`` of the contract's variable table (one for all platforms), zips
+them into an FMU and validates it with fmpy. The FMU holds no Python: ``resources/`` is data
+only.
 """
 
 from __future__ import annotations
@@ -16,7 +18,7 @@ import tempfile
 import uuid
 import zipfile
 from pathlib import Path
-from typing import Mapping
+from typing import Mapping, Sequence
 
 from seatmodel.errors import FmuError
 from seatmodel.fmu.model_description import write_model_description
@@ -40,25 +42,38 @@ def _zip_entry(zout: zipfile.ZipFile, name: str, data: bytes, executable: bool =
 def build_seated_human(out_dir: Path, *, version: str | None = None, author: str | None = None,
                        license: str | None = None,  # noqa: A002 - FMI attribute name
                        default_experiment: Mapping[str, float] | None = None,
-                       validate: bool = True) -> Path:
+                       validate: bool = True,
+                       platforms: Sequence[str] | None = None) -> Path:
     """Build ``out_dir/SeatedHuman.fmu`` and return its path.
 
+    ``platforms``: ``None`` for every platform this machine can build (linux64, and win64
+    with mingw-w64; without it a message says how to install it), or the platforms
+    required, e.g. ``("linux64", "win64")``. The environment variable
+    ``SEATMODEL_FMU_PLATFORMS`` (comma-separated) sets the default.
     Raises :class:`~seatmodel.errors.FmuError` if compiling or fmpy's validation fails.
     """
     from seatmodel.fmu.model_files import write_model_files  # noqa: PLC0415
-    from seatmodel.fmu.native_build import compile_seated_human  # noqa: PLC0415
+    from seatmodel.fmu.native_build import compile_platforms  # noqa: PLC0415
+
+    if platforms is None and os.environ.get("SEATMODEL_FMU_PLATFORMS"):
+        platforms = [p.strip() for p in os.environ["SEATMODEL_FMU_PLATFORMS"].split(",")
+                     if p.strip()]
 
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     final = out_dir / f"{MODEL_IDENTIFIER}.fmu"
     with tempfile.TemporaryDirectory(prefix="seatmodel_native_") as tmp:
         tmp = Path(tmp)
-        binaries = compile_seated_human(tmp / "build")
+        binaries = compile_platforms(tmp / "build", platforms)
         models = tmp / "resources" / "models"
         model_files = write_model_files(models)
         # same binaries, data and variable table -> same GUID
         h = hashlib.sha256()
-        for path in [*binaries, *sorted(model_files)]:
+        for platform in sorted(binaries):
+            for path in binaries[platform]:
+                h.update(f"{platform}/{path.name}".encode())
+                h.update(path.read_bytes())
+        for path in sorted(model_files):
             h.update(path.name.encode())
             h.update(path.read_bytes())
         md_args = dict(model_identifier=MODEL_IDENTIFIER, model_name=MODEL_IDENTIFIER,
@@ -74,9 +89,10 @@ def build_seated_human(out_dir: Path, *, version: str | None = None, author: str
         part = final.with_suffix(".fmu.part")
         with zipfile.ZipFile(part, "w") as zout:
             _zip_entry(zout, "modelDescription.xml", xml.encode("utf-8"))
-            for path in binaries:
-                _zip_entry(zout, f"binaries/linux64/{path.name}", path.read_bytes(),
-                           executable=True)
+            for platform in sorted(binaries):
+                for path in binaries[platform]:
+                    _zip_entry(zout, f"binaries/{platform}/{path.name}", path.read_bytes(),
+                               executable=True)
             for path in sorted(model_files):
                 _zip_entry(zout, f"resources/models/{path.name}", path.read_bytes())
         os.replace(part, final)
