@@ -84,15 +84,25 @@ def cmd_transmissibility(args) -> int:
 
     out = args.out
     out.mkdir(parents=True, exist_ok=True)
-    lines = [f"# Transmissibility of {args.contact_model} ({args.duration:g} s per axis)", ""]
+    params = {"posture": args.posture, "backrest_support": args.backrest_support}
+    if args.method == "linear":  # exact small-signal response of the linearised occupant
+        from seatmodel.linear import linearize, transmissibility_set as linear_set
+
+        linear = linearize(args.contact_model, params)
+        lines = [f"# Transmissibility of {args.contact_model} (linearised, small signal)", ""]
+    else:
+        lines = [f"# Transmissibility of {args.contact_model} ({args.duration:g} s per axis)",
+                 ""]
     for ax in (AXES if args.axis == "all" else (args.axis,)):
-        n = int(round(args.duration * LAB_FS_HZ)) + 1
-        t = np.arange(n) / LAB_FS_HZ
-        acc = lab_input(random_noise(args.duration + 1 / LAB_FS_HZ, LAB_FS_HZ, rms=args.rms,
-                                     seed=args.seed)[:n], ax)
-        r = simulate(t, acc, args.contact_model, {"posture": args.posture,
-                                                    "backrest_support": args.backrest_support})
-        curves = transmissibility_set(r, ax)
+        if args.method == "linear":
+            curves = linear_set(linear, ax)
+        else:
+            n = int(round(args.duration * LAB_FS_HZ)) + 1
+            t = np.arange(n) / LAB_FS_HZ
+            acc = lab_input(random_noise(args.duration + 1 / LAB_FS_HZ, LAB_FS_HZ,
+                                         rms=args.rms, seed=args.seed)[:n], ax)
+            r = simulate(t, acc, args.contact_model, params)
+            curves = transmissibility_set(r, ax)
         plot_transmissibility_grid({args.contact_model: curves},
                                    title=f"{args.contact_model}: {ax} excitation",
                                    path=out / f"transmissibility_{ax}.png")
@@ -109,6 +119,22 @@ def cmd_transmissibility(args) -> int:
         lines.append(f"- {ax}: seat-to-head peak {gp:.2f} at {fp:.2f} Hz")
     (out / "summary.md").write_text("\n".join(lines) + "\n")
     print(f"wrote {out}")
+    return 0
+
+
+def cmd_linearize(args) -> int:
+    from seatmodel.linear import linearize, summary_markdown
+
+    out = args.out
+    out.mkdir(parents=True, exist_ok=True)
+    model = linearize(args.contact_model, {"posture": args.posture,
+                                           "backrest_support": args.backrest_support})
+    model.save(out / "linear_model.npz")
+    model.save(out / "linear_model.mat")
+    title = (f"Linearised occupant: {args.contact_model} ({args.posture}, backrest "
+             f"{args.backrest_support})")
+    (out / "summary.md").write_text(summary_markdown(model, title))
+    print(f"wrote {out}/linear_model.npz, linear_model.mat, summary.md")
     return 0
 
 
@@ -206,6 +232,29 @@ def cmd_render(args) -> int:
     return 0
 
 
+def cmd_sweep(args) -> int:
+    from seatmodel.sweep import load_spec, run
+
+    try:
+        spec = load_spec(args.spec, duration=args.duration)
+    except ValueError as exc:
+        raise SystemExit(f"error: {exc}") from None
+    occupant = _fmu(args.fmu, "SeatedHuman")
+    vehicle = _fmu(args.vehicle_fmu, "VehicleRide") if spec.kind == "ride" else None
+    try:
+        path = run(spec, args.out, scheduler=args.scheduler, workers=args.workers,
+                   fmu=occupant, vehicle_fmu=vehicle, progress=not args.no_progress)
+    except KeyboardInterrupt:
+        print(f"interrupted: the finished cases are in {args.out / 'results.csv'}; run the "
+              "same command again to run only the missing ones", file=sys.stderr)
+        return 130
+    except (ValueError, RuntimeError) as exc:
+        raise SystemExit(f"error: {exc}") from None
+    print((args.out / "summary.md").read_text())
+    print(f"wrote {path}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="seatmodel", description="Seated-human vibration model: lab tests, contact-model "
@@ -230,8 +279,20 @@ def build_parser() -> argparse.ArgumentParser:
                        help="transmissibility of one contact model (Python API)")
     lab_options(p)
     p.add_argument("--axis", default="all", choices=["x", "y", "z", "all"])
+    p.add_argument("--method", default="random", choices=["random", "linear"],
+                   help="random: H1 estimate of a simulated lab run (default); linear: exact "
+                        "small-signal response of the linearised occupant (no --duration)")
     _common(p)
     p.set_defaults(func=cmd_transmissibility)
+
+    p = sub.add_parser("linearize", help="the settled occupant as a discrete-time linear state "
+                       "space (linear_model.npz, linear_model.mat)")
+    p.add_argument("--contact-model", default="MB_shear",
+                   choices=["MB_friction", "MB_shear", "FE"])
+    p.add_argument("--posture", default="erect", choices=["erect", "slouched"])
+    p.add_argument("--backrest-support", default="high", choices=["low", "middle", "high"])
+    _common(p, duration=False)
+    p.set_defaults(func=cmd_linearize)
 
     p = sub.add_parser("compare-contacts",
                        help="the seed paper's study: 3 contact models x 3 axes through the FMU")
@@ -289,6 +350,24 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--backrest-support", default="high", choices=["low", "middle", "high"])
     _common(p, duration=False)
     p.set_defaults(func=cmd_render)
+
+    p = sub.add_parser("sweep", help="a parameter study (full factorial of a TOML spec) on "
+                       "Dask: one row per case in results.csv, resumable")
+    p.add_argument("spec", type=Path, help="study spec: TOML with [grid] and [case] tables")
+    p.add_argument("--scheduler", default=None,
+                   help="address of a running Dask scheduler, tcp://HOST:PORT "
+                        "(default: a local cluster)")
+    p.add_argument("--workers", type=int, default=None,
+                   help="local worker processes (default: cores); with --scheduler, wait "
+                        "for this many workers")
+    p.add_argument("--fmu", type=Path, default=None, help="SeatedHuman.fmu (default build/fmu)")
+    p.add_argument("--vehicle-fmu", type=Path, default=None,
+                   help="VehicleRide.fmu for ride studies (default build/fmu)")
+    p.add_argument("--duration", type=float, default=None,
+                   help="simulated seconds per case (default: the spec's [case] duration, "
+                        "else 60 s)")
+    _common(p, duration=False)
+    p.set_defaults(func=cmd_sweep)
     return parser
 
 
