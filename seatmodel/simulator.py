@@ -43,6 +43,14 @@ communication point, is reported unstable. The Simulator, :func:`simulate` and t
 FMU (``fmu_src/seated_human``) apply exactly this test."""
 
 
+BASE_JOINT = "seat_free"
+"""Free joint of the seat base (recentred while settling)."""
+OCCUPANT_JOINT = "pelvis_free"
+"""Free joint of the occupant (moved with the base while settling)."""
+SETPOINT_PREFIXES = ("pid_", "head_space_")
+"""Actuators whose setpoints (and integrators) are frozen at the settled posture."""
+
+
 def _unstable_message(t_s: float) -> str:
     return (f"the model went unstable at t = {t_s:.4f} s (non-finite or excessive state); "
             "reduce solver.dt or the input")
@@ -329,7 +337,7 @@ class Simulator:
         mujoco.mj_forward(m, d)
         for i in range(m.nu):
             name = m.actuator(i).name
-            if not (name.startswith("pid_") or name.startswith("head_space_")):
+            if not name.startswith(SETPOINT_PREFIXES):
                 continue
             force = float(d.actuator_force[i])
             kp, ki = m.actuator_gainprm[i, 4], m.actuator_gainprm[i, 5]
@@ -346,7 +354,7 @@ class Simulator:
         """Put the seat base back at the origin at rest, moving the occupant with it, and
         compensate the occupant's static load on the base (a constant control offset)."""
         m, d = self.model, self.data
-        base, occ = m.joint("seat_free"), m.joint("pelvis_free")
+        base, occ = m.joint(BASE_JOINT), m.joint(OCCUPANT_JOINT)
         qa, va = base.qposadr[0], base.dofadr[0]
         qo, vo = occ.qposadr[0], occ.dofadr[0]
         d.qpos[qo:qo + 3] -= d.qpos[qa:qa + 3]

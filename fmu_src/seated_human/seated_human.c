@@ -36,10 +36,10 @@
 #error "the six seat inputs drive the six dofs of the seat base"
 #endif
 
-/* Names in the MJCF the settling algorithm uses (seatmodel/simulator.py). */
-static const char SEAT_JOINT[] = "seat_free";     /* free joint of the seat base */
-static const char OCCUPANT_JOINT[] = "pelvis_free"; /* free joint of the occupant */
-static const char *const SETPOINT_PREFIXES[] = {"pid_", "head_space_"};
+/* Names in the MJCF the settling algorithm uses (config.h, from seatmodel/simulator.py). */
+static const char SEAT_JOINT[] = SM_BASE_JOINT;
+static const char OCCUPANT_JOINT[] = SM_OCCUPANT_JOINT;
+static const char *const SETPOINT_PREFIXES[] = SM_SETPOINT_PREFIXES;
 
 /* ==================================================================== MuJoCo errors */
 /* A MuJoCo error longjmps from the log handler, through MuJoCo's frames, back to

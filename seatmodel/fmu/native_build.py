@@ -8,7 +8,9 @@ once, in Python:
 
 - :data:`seatmodel.interface.SEATED_HUMAN_VARIABLES` (value reference = table index) and
   :data:`seatmodel.interface.ENUMERATIONS`;
-- :data:`seatmodel.simulator.SETTLE_S`, :data:`seatmodel.simulator.SENSOR_LIMIT`;
+- :data:`seatmodel.simulator.SETTLE_S`, :data:`~seatmodel.simulator.SENSOR_LIMIT` and the
+  names settling uses (:data:`~seatmodel.simulator.BASE_JOINT`, ``OCCUPANT_JOINT``,
+  ``SETPOINT_PREFIXES``);
 - :data:`seatmodel.fmu.slave_base.TIME_RTOL`, ``TIME_ATOL`` and ``STATE_MAGIC``.
 
 :func:`compile_seated_human` compiles and links against the ``mujoco`` wheel's libmujoco
@@ -104,7 +106,8 @@ def _macro(name: str) -> str:
 def _config_text() -> str:
     from seatmodel.fmu import slave_base
     from seatmodel.interface import ENUMERATIONS, SEATED_HUMAN_VARIABLES
-    from seatmodel.simulator import SENSOR_LIMIT, SETTLE_S
+    from seatmodel.simulator import (BASE_JOINT, OCCUPANT_JOINT, SENSOR_LIMIT, SETPOINT_PREFIXES,
+                                     SETTLE_S)
 
     table = SEATED_HUMAN_VARIABLES
     enums = list(ENUMERATIONS)
@@ -153,6 +156,10 @@ def _config_text() -> str:
         f"#define SM_TIME_RTOL {_c_double(slave_base.TIME_RTOL)} /* communication point check */",
         f"#define SM_TIME_ATOL {_c_double(slave_base.TIME_ATOL)} /* s */",
         f"#define SM_STATE_MAGIC {_c_str(magic)} /* first 8 bytes of a serialized state */",
+        f"#define SM_BASE_JOINT {_c_str(BASE_JOINT)} /* free joint of the seat base */",
+        f"#define SM_OCCUPANT_JOINT {_c_str(OCCUPANT_JOINT)} /* free joint of the occupant */",
+        "#define SM_SETPOINT_PREFIXES {" + ", ".join(_c_str(p) for p in SETPOINT_PREFIXES)
+        + "} /* actuators whose setpoints settling freezes */",
         "",
         "/* position of each parameter in the parameter array (table order) */",
         *par_macros,
