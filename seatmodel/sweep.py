@@ -739,8 +739,7 @@ def _default_fmu(name: str) -> Path:
     path = default_fmu_dir() / f"{name}.fmu"
     if not path.is_file():
         raise FileNotFoundError(f"no {name}.fmu at {path}: build the FMUs with "
-                                "'python build_fmu.py --out build/fmu' (or 'seatmodel build-fmu "
-                                "--out DIR') or pass its path")
+                                "'python build_fmu.py --out build/fmu' or pass its path")
     return path
 
 

@@ -191,14 +191,14 @@ def test_summary_holds_the_main_effects_and_their_plot(local_sweep):
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 10_000
 
 
-def test_complete_folder_runs_nothing_again(local_sweep, tmp_path):
+def test_complete_folder_runs_nothing_again(local_sweep, fmu, tmp_path):
     import shutil
 
     out = tmp_path / "again"
     shutil.copytree(local_sweep, out)
     before = (out / "results.csv").read_bytes()
     # nothing is missing: no cluster is even contacted (this address has no scheduler)
-    sweep.run(SPEC_2X2, out, scheduler="tcp://127.0.0.1:9", progress=False)
+    sweep.run(SPEC_2X2, out, scheduler="tcp://127.0.0.1:9", fmu=fmu, progress=False)
     assert (out / "results.csv").read_bytes() == before
 
 
