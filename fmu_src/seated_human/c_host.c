@@ -14,7 +14,7 @@
  * <decimal point>"); the host prints its numbers with '.' in any case, the FMU must give
  * the same numbers whatever the locale.
  *
- * Run mode (the command line of fmu_src/native/test_host.c): the input is 0 for steps
+ * Run mode (also for the bridge's Python FMUs in tests/fmu): the input is 0 for steps
  * starting before <switch time> and <input value> after. With -i N (default 1) N instances
  * live at the same time and are stepped in lockstep; instance k gets (k + 1) times the
  * input. Prints "t y1 y2 ..." lines (%.17g) of instance 0 after initialisation and after

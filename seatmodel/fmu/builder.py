@@ -243,8 +243,7 @@ def build_fmu(
                    version=version, author=author, license=license)
     # content hash: module suffix + GUID (same sources and table -> same GUID)
     h = hashlib.sha256()
-    native = sorted(p for p in NATIVE_DIR.iterdir() if p.suffix in (".c", ".h")
-                    and p.name != "test_host.c")
+    native = sorted(p for p in NATIVE_DIR.iterdir() if p.suffix in (".c", ".h"))
     _hash_paths(h, [slave_script, *project_files, *resources, *native])
     probe = write_model_description(variables, enumerations, units, guid="{}",
                                     generation_date=_EPOCH, **md_args)

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import importlib.util
 import shutil
-import stat
 import subprocess
 import sys
 from ctypes import byref
@@ -62,9 +61,13 @@ def toy_dir(toy_fmu, tmp_path_factory) -> Path:
 def c_host(tmp_path_factory) -> Path:
     if shutil.which("gcc") is None:
         pytest.skip("gcc not available")
-    exe = tmp_path_factory.mktemp("c_host") / "test_host"
-    subprocess.run(["gcc", "-O2", "-Wall", f"-I{NATIVE}", "-o", str(exe),
-                    str(NATIVE / "test_host.c"), "-ldl"], check=True)
+    import fmpy
+
+    exe = tmp_path_factory.mktemp("c_host") / "c_host"
+    headers = Path(fmpy.__file__).resolve().parent / "c-code"
+    subprocess.run(["gcc", "-O2", "-Wall", f"-I{headers}", "-o", str(exe),
+                    str(REPO / "fmu_src" / "seated_human" / "c_host.c"), "-ldl", "-lm"],
+                   check=True)
     return exe
 
 
