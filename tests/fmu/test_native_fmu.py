@@ -332,3 +332,46 @@ def test_enumerations_and_parameters_reach_the_native_model(human_dir):
     assert y0[0] == pytest.approx(-75.0 * 9.80665, rel=1e-3)
     assert y1[0] == pytest.approx(-100.0 * 9.80665, rel=1e-3)
     assert enum_value("ContactModel", "FE") == 3
+
+
+# ------------------------------------------------------------------ bad input, broken physics
+@pytest.mark.parametrize("value", [1000.5, -2e3, float("nan"), float("inf")])
+def test_out_of_range_input_is_rejected_and_the_old_value_kept(human_dir, value):
+    run = _initialised(human_dir, "range", {})
+    vr = run.vr["seat.a_z"]
+    run.fmu.setReal([vr], [1000.0])  # the limit itself is accepted
+    match = ("non-finite value" if not np.isfinite(value)
+             else "is outside [-1000.0, 1000.0]")
+    run.expect_error(run.fmu.setReal, [vr], [value], match=match)
+    assert run.fmu.getReal([vr]) == [1000.0]
+    run.free()
+
+
+def test_a_step_that_goes_unstable_is_reported_like_simulate(human_dir):
+    """The largest accepted pitch acceleration, held, breaks the model: the FMU says so with
+    simulate's message at simulate's step, refuses to go on, and recovers from a state."""
+    run = _initialised(human_dir, "unstable", {})
+    ins = [run.vr[n] for n in ("seat.a_x", "seat.a_y", "seat.a_z", "seat.alpha_x",
+                               "seat.alpha_y", "seat.alpha_z")]
+    run.fmu.doStep(0.0, H)
+    good = run.fmu.getFMUstate()
+    run.fmu.setReal(ins, [0.0, 0.0, 0.0, 0.0, 1000.0, 0.0])
+    start, t = len(run.messages), H
+    with pytest.raises(Exception) as info:
+        for _ in range(500):
+            run.fmu.doStep(t, H)
+            t += H
+    assert getattr(info.value, "status", None) == ERROR
+    time = np.arange(502) * H
+    acc = np.zeros((502, 6))
+    acc[1:, 4] = 1000.0
+    with pytest.raises(SimulationError) as whole:
+        simulate(time, acc, "MB_shear")
+    assert any(str(whole.value) in m for s, m in run.messages[start:] if s == ERROR)
+    run.expect_error(run.fmu.doStep, t + H, H, match="in the error state")
+    run.fmu.setFMUstate(good)  # back to a good state: it steps again
+    run.fmu.setReal(ins, [0.0] * 6)
+    run.fmu.doStep(H, H)
+    assert np.all(np.isfinite(run.fmu.getReal([run.vr[n] for n in OUTPUT_NAMES])))
+    run.fmu.freeFMUstate(good)
+    run.free()
