@@ -35,7 +35,6 @@ from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave, fmi2Real, fmi2ValueReference
 
 from seatmodel.excitation import lab_input, random_noise
-from seatmodel.fmu.model_files import settled_state
 from seatmodel.interface import INPUT_NAMES, enum_value
 from seatmodel.simulator import Simulator
 
@@ -74,10 +73,8 @@ def bare_us(exe: Path, contact_model: str, inputs: Path, n: int, work: Path) -> 
     sim = Simulator({"contact_model": contact_model})
     xml, state = work / f"{contact_model}.xml", work / f"{contact_model}.state"
     xml.write_text(sim.xml)
-    raw = settled_state(sim)
-    nstate = (len(raw) - 32) // 8 - sim.model.nu - 6 - sim.model.nsensordata
-    values = np.frombuffer(raw[32:], dtype="<f8")
-    values[:nstate + sim.model.nu + 6].tofile(state)
+    # the settled state, controls and drive bias the FMU starts from (its .settled file)
+    np.concatenate([sim._state0, sim._ctrl0, sim._bias]).astype("<f8").tofile(state)
     res = subprocess.run([str(exe), str(xml), str(state), str(inputs), str(n), "1"],
                          capture_output=True, text=True, check=True)
     return float(res.stdout.split("us_per_step")[1].split()[0])
