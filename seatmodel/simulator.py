@@ -13,12 +13,31 @@ forward pass, split as ``mj_step2`` (actuation, acceleration, constraints, integ
 ``mj_step1`` (positions, velocities, collisions at the new state).
 
 Inputs are held constant over a communication step (zero-order hold).
+
+Settled-state cache. Settling (:meth:`Simulator._settle`, 14 s of simulated sinking into the
+cushions) costs more than everything else a :class:`Simulator` does before its first step.
+Its result, the settled state of t = 0, depends only on the compiled model and on the settling
+algorithm, so it is kept in a user cache (:func:`settled_cache_dir`, by default
+``~/.cache/seatmodel/settled``) under a digest of the model's MJCF text, the settling
+algorithm (:data:`SETTLE_VERSION`, :data:`SETTLE_S` and the source of the settling methods),
+the MuJoCo version and the machine type. A model met again starts from the stored arrays, which
+are the ones settling produces, bit for bit: every output of :func:`simulate` and of
+:func:`seatmodel.linearize` is the same with and without the cache
+(``tests/test_simulator.py``). ``SEATMODEL_SETTLED_CACHE=0`` turns the cache off,
+``SEATMODEL_SETTLED_CACHE=DIR`` puts it in DIR; ``settled_cache=False`` skips it for one model.
 """
 
 from __future__ import annotations
 
+import hashlib
+import inspect
 import math
+import os
+import platform
+import struct
+import tempfile
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Mapping
 
 import mujoco
@@ -35,6 +54,13 @@ from .scene import DRIVE_ACTUATORS, RESTRAINT_POINTS, SEAT_PARTS, build_scene
 
 SETTLE_S = 12.0
 """Simulated settling time before t = 0 (s)."""
+SETTLE_VERSION = 1
+"""Version of the settling algorithm, part of the settled-state cache key. The key also holds
+the source text of the settling methods, so an edit there starts a new cache entry anyway;
+bump this when settling changes by other means (e.g. a helper it calls)."""
+SETTLED_CACHE_MAX_FILES = 256
+"""Most settled states kept in the cache; the least recently used ones go first."""
+_SETTLED_MAGIC = b"SMSETCA1"
 STATE_SPEC = mujoco.mjtState.mjSTATE_INTEGRATION
 SENSOR_LIMIT = 1e6
 """A model whose state is non-finite, or whose acceleration-stage sensor values (segment
@@ -260,6 +286,63 @@ def _quat_to_rt(q: np.ndarray) -> np.ndarray:
     return r.reshape(q.shape[:-1] + (3, 3))
 
 
+def settled_cache_dir() -> Path | None:
+    """Directory of the settled-state cache, or None when it is turned off.
+
+    ``$SEATMODEL_SETTLED_CACHE`` (``0``, ``off``, ``no`` or ``false``: off; another value: that
+    directory), else ``settled`` in the project's user cache (``$SEATMODEL_CACHE``, else
+    ``$XDG_CACHE_HOME/seatmodel``, else ``~/.cache/seatmodel``, as the FMU build's downloads).
+    """
+    flag = os.environ.get("SEATMODEL_SETTLED_CACHE", "").strip()
+    if flag.lower() in ("0", "off", "no", "false"):
+        return None
+    if flag:
+        return Path(flag)
+    if os.environ.get("SEATMODEL_CACHE"):
+        return Path(os.environ["SEATMODEL_CACHE"]) / "settled"
+    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+    return Path(base) / "seatmodel" / "settled"
+
+
+_ALGORITHM_DIGEST: str | None = None
+
+
+def _settling_algorithm_digest() -> str:
+    """Digest of what settling does besides the model: version, duration, source text."""
+    global _ALGORITHM_DIGEST
+    if _ALGORITHM_DIGEST is None:
+        h = hashlib.sha256(f"v{SETTLE_VERSION} {SETTLE_S!r} {BASE_JOINT} {OCCUPANT_JOINT} "
+                           f"{SETPOINT_PREFIXES!r}".encode())
+        for fn in (Simulator._settle, Simulator._freeze_setpoints, Simulator._recentre_base):
+            try:
+                h.update(inspect.getsource(fn).encode())
+            except (OSError, TypeError):  # no source (frozen build): the version alone
+                h.update(fn.__qualname__.encode())
+        _ALGORITHM_DIGEST = h.hexdigest()
+    return _ALGORITHM_DIGEST
+
+
+def settled_key(xml: str) -> str:
+    """Cache key of the settled state of the model compiled from ``xml`` (hex sha256)."""
+    h = hashlib.sha256()
+    for part in (_settling_algorithm_digest(), mujoco.__version__, platform.machine(), xml):
+        h.update(part.encode())
+        h.update(b"\0")
+    return h.hexdigest()
+
+
+def _prune(folder: Path, keep: int) -> None:
+    try:
+        files = sorted(folder.glob("*.settled"), key=lambda p: p.stat().st_mtime)
+    except OSError:
+        return
+    for old in files[:max(0, len(files) - keep)]:
+        try:
+            old.unlink()
+        except OSError:
+            pass
+
+
 class Simulator:
     """One occupant-on-seat model, settled at t = 0, advanced by communication steps.
 
@@ -273,6 +356,10 @@ class Simulator:
     tuning : ModelTuning, optional
         Postural-control and compliance parameters; default: the shipped (calibrated) ones
         of the configuration (:func:`seatmodel.control.model_tuning`).
+    settled_cache : bool
+        Start from the settled-state cache (module docstring) if it holds this model, and
+        store the state there after settling (default). False: always settle, store
+        nothing (e.g. for a model met only once). :attr:`settled_from_cache` tells which.
     """
 
     input_names = INPUT_NAMES
@@ -280,7 +367,8 @@ class Simulator:
 
     def __init__(self, parameters: Mapping[str, object] | None = None, *,
                  contact_model: str | None = None, rigid: bool = False,
-                 config: ModelConfig | None = None, tuning: ModelTuning | None = None) -> None:
+                 config: ModelConfig | None = None, tuning: ModelTuning | None = None,
+                 settled_cache: bool = True) -> None:
         self.config = config or model_config(parameters, contact_model, rigid=rigid)
         c = self.config
         if at_defaults(c):  # the program's text compiles to this very model (no fit needed)
@@ -297,7 +385,13 @@ class Simulator:
         self._h = float(self.model.opt.timestep)
         # sensors of the last physics step: one array for the object's life, updated in place
         self._acc_rows = np.zeros(self.model.nsensordata)
-        self._settle()
+        folder = settled_cache_dir() if settled_cache else None
+        path = folder / f"{settled_key(self.xml)}.settled" if folder is not None else None
+        self.settled_from_cache = path is not None and self._load_settled(path)
+        if not self.settled_from_cache:
+            self._settle()
+            if path is not None:
+                self._store_settled(path)
         self.reset()
 
     # -- settling -----------------------------------------------------------------------
@@ -331,6 +425,57 @@ class Simulator:
         self._state0 = self._get_raw_state()
         self._sd0 = d.sensordata.copy()
         self.outmap = OutputMap(m, self._sd0)
+
+    def _settled_arrays(self) -> tuple[np.ndarray, ...]:
+        return (self._state0, self._ctrl0, self._bias, self._sd0)
+
+    def _settled_sizes(self) -> tuple[int, ...]:
+        m = self.model
+        return (mujoco.mj_stateSize(m, STATE_SPEC), m.nu, 6, m.nsensordata)
+
+    def _store_settled(self, path: Path) -> None:
+        """Write the settled state (magic, sizes, float64 arrays, sha256 of all before it);
+        atomically, and silently not at all where the cache cannot be written."""
+        body = _SETTLED_MAGIC + struct.pack("<4q", *self._settled_sizes()) + b"".join(
+            np.ascontiguousarray(a, dtype="<f8").tobytes() for a in self._settled_arrays())
+        body += hashlib.sha256(body).digest()
+        try:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".tmp")
+            try:
+                with os.fdopen(fd, "wb") as fh:
+                    fh.write(body)
+                os.replace(tmp, path)
+            except BaseException:
+                os.unlink(tmp)
+                raise
+        except OSError:
+            return
+        _prune(path.parent, SETTLED_CACHE_MAX_FILES)
+
+    def _load_settled(self, path: Path) -> bool:
+        """Take the settled state from ``path`` if it is a complete entry for this model."""
+        try:
+            raw = path.read_bytes()
+        except OSError:
+            return False
+        sizes = self._settled_sizes()
+        head = len(_SETTLED_MAGIC) + 8 * len(sizes)
+        if (len(raw) != head + 8 * sum(sizes) + 32 or not raw.startswith(_SETTLED_MAGIC)
+                or struct.unpack("<4q", raw[len(_SETTLED_MAGIC):head]) != sizes
+                or hashlib.sha256(raw[:-32]).digest() != raw[-32:]):
+            return False
+        values = np.frombuffer(raw[head:-32], dtype="<f8").astype(np.float64)
+        parts = np.split(values, np.cumsum(sizes)[:-1])
+        if not all(np.all(np.isfinite(p)) for p in parts):
+            return False
+        self._state0, self._ctrl0, self._bias, self._sd0 = (p.copy() for p in parts)
+        self.outmap = OutputMap(self.model, self._sd0)
+        try:
+            os.utime(path)  # recently used: kept longest by the pruning
+        except OSError:
+            pass
+        return True
 
     def _freeze_setpoints(self) -> None:
         m, d = self.model, self.data
@@ -537,7 +682,7 @@ def _check_inputs(time: np.ndarray, seat_acc: np.ndarray) -> float:
 
 def simulate(time, seat_acc, contact_model: str = "MB_shear",
              parameters: Mapping[str, object] | None = None, *, rigid: bool = False,
-             tuning: ModelTuning | None = None) -> Result:
+             tuning: ModelTuning | None = None, settled_cache: bool = True) -> Result:
     """Run the occupant model on a seat acceleration record.
 
     Parameters
@@ -554,6 +699,8 @@ def simulate(time, seat_acc, contact_model: str = "MB_shear",
         Test-only rigid-body limit (locked joints, stiff contacts).
     tuning : ModelTuning, optional
         Calibration hook: other postural-control and compliance parameters.
+    settled_cache : bool
+        Use the settled-state cache (see :class:`Simulator`; the same numbers either way).
 
     Returns
     -------
@@ -564,7 +711,23 @@ def simulate(time, seat_acc, contact_model: str = "MB_shear",
     time = np.asarray(time, dtype=float)
     seat_acc = np.asarray(seat_acc, dtype=float)
     dt = _check_inputs(time, seat_acc)
-    sim = Simulator(parameters, contact_model=contact_model, rigid=rigid, tuning=tuning)
+    sim = Simulator(parameters, contact_model=contact_model, rigid=rigid, tuning=tuning,
+                    settled_cache=settled_cache)
+    return _run(sim, time, seat_acc, dt)
+
+
+def run_from_rest(sim: Simulator, time, seat_acc) -> Result:
+    """:func:`simulate` on an existing :class:`Simulator`: back to its settled state of
+    t = 0 (:meth:`Simulator.reset`), then the record, with the same numbers as
+    :func:`simulate` of the same model (one settling serves several runs)."""
+    time = np.asarray(time, dtype=float)
+    seat_acc = np.asarray(seat_acc, dtype=float)
+    dt = _check_inputs(time, seat_acc)
+    sim.reset()
+    return _run(sim, time, seat_acc, dt)
+
+
+def _run(sim: Simulator, time: np.ndarray, seat_acc: np.ndarray, dt: float) -> Result:
     h = sim.model.opt.timestep
     ratio = dt / h
     n_sub = int(round(ratio))

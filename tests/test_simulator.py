@@ -13,7 +13,7 @@ from seatmodel.config import BACKREST_SUPPORTS, CONTACT_MODELS, POSTURES
 from seatmodel.errors import SimulationError
 from seatmodel.excitation import lab_input, random_noise
 from seatmodel.interface import G_STANDARD, OUTPUT_NAMES
-from seatmodel.simulator import Simulator, simulate
+from seatmodel.simulator import Simulator, run_from_rest, settled_cache_dir, settled_key, simulate
 
 FS = 1000.0
 
@@ -231,6 +231,82 @@ def test_instability_is_reported_not_returned_as_nan():
             sim.advance(acc[k], 1e-3)
     assert str(whole.value) == str(stepped.value)
     assert 0.2 < sim.time < 0.5
+
+
+# -- the settled-state cache ------------------------------------------------------------------
+
+def _moving_input(n=800):
+    t = np.arange(n) / FS
+    acc = lab_input(random_noise(n / FS, FS, seed=6), "z")[:n]
+    acc[:, 0] = 0.8 * np.sin(2 * np.pi * 3.0 * t)
+    acc[:, 4] = 0.2 * np.sin(2 * np.pi * 1.5 * t)
+    return t, acc
+
+
+def _cache_files(folder):
+    return sorted(folder.glob("*.settled")) if folder.is_dir() else []
+
+
+@pytest.mark.parametrize("contact_model", [
+    "MB_shear", "MB_friction", pytest.param("FE", marks=pytest.mark.slow)])
+def test_settled_cache_gives_the_bits_of_settling(tmp_path, monkeypatch, contact_model):
+    """Settled, stored, then loaded: simulate, stepping and the state are the same to the
+    bit as with settling every time."""
+    folder = tmp_path / "settled"
+    monkeypatch.setenv("SEATMODEL_SETTLED_CACHE", str(folder))
+    t, acc = _moving_input()
+    settled = simulate(t, acc, contact_model, settled_cache=False)
+    assert _cache_files(folder) == []  # settled_cache=False stores nothing
+    cold = Simulator(contact_model=contact_model)
+    assert not cold.settled_from_cache
+    assert [p.name for p in _cache_files(folder)] == [f"{settled_key(cold.xml)}.settled"]
+    warm = Simulator(contact_model=contact_model)
+    assert warm.settled_from_cache
+    assert warm.get_state() == cold.get_state()
+    np.testing.assert_array_equal(warm.outputs(), cold.outputs())
+    for k in range(200):  # the FMU's path
+        cold.advance(acc[k], 1e-3)
+        warm.advance(acc[k], 1e-3)
+    assert warm.get_state() == cold.get_state()
+    np.testing.assert_array_equal(warm.outputs(), cold.outputs())
+    cached = simulate(t, acc, contact_model)
+    assert np.array_equal(cached.outputs, settled.outputs)
+    assert np.ptp(cached["head.a_z"]) > 0.1  # a moving response, not a trivial one
+    # one settling serves several runs: the same numbers as a fresh simulate
+    assert np.array_equal(run_from_rest(warm, t, acc).outputs, settled.outputs)
+
+
+def test_settled_cache_settles_again_for_a_damaged_entry(tmp_path, monkeypatch):
+    folder = tmp_path / "settled"
+    monkeypatch.setenv("SEATMODEL_SETTLED_CACHE", str(folder))
+    reference = Simulator(contact_model="MB_shear", settled_cache=False)
+    Simulator(contact_model="MB_shear")
+    (path,) = _cache_files(folder)
+    good = path.read_bytes()
+    for damaged in (good[:-9], good[:100] + bytes([good[100] ^ 1]) + good[101:], b"x"):
+        path.write_bytes(damaged)
+        sim = Simulator(contact_model="MB_shear")
+        assert not sim.settled_from_cache
+        assert sim.get_state() == reference.get_state()
+        assert path.read_bytes() == good  # stored again, whole
+    assert Simulator(contact_model="MB_shear").settled_from_cache
+
+
+def test_settled_cache_key_and_switch(tmp_path, monkeypatch):
+    monkeypatch.setenv("SEATMODEL_SETTLED_CACHE", "0")
+    assert settled_cache_dir() is None
+    sim = Simulator(contact_model="MB_shear")
+    assert not sim.settled_from_cache
+    monkeypatch.setenv("SEATMODEL_SETTLED_CACHE", str(tmp_path / "c"))
+    assert settled_cache_dir() == tmp_path / "c"
+    monkeypatch.delenv("SEATMODEL_SETTLED_CACHE")
+    monkeypatch.setenv("SEATMODEL_CACHE", str(tmp_path / "user"))
+    assert settled_cache_dir() == tmp_path / "user" / "settled"
+    # the key follows the model text: another body, another entry
+    other = Simulator({"contact_model": "MB_shear", "body.mass": 90.0}, settled_cache=False)
+    assert settled_key(other.xml) != settled_key(sim.xml)
+    assert settled_key(sim.xml) == settled_key(Simulator(contact_model="MB_shear",
+                                                         settled_cache=False).xml)
 
 
 # The seed paper's finding (MB_friction restricts trunk pitch in fore-aft excitation) is
