@@ -44,8 +44,8 @@ import scipy.linalg as sla
 from .interface import INPUT_NAMES, OUTPUT_NAMES
 
 __all__ = ["LinearModel", "OutputJacobians", "StepJacobians", "Agreement", "BalancedTruncation",
-           "linearize", "linearize_mujoco", "step_jacobians", "sensor_outputs",
-           "output_map_jacobians", "sampled_state_space", "balanced_truncation",
+           "linearize", "linearize_simulator", "linearize_mujoco", "step_jacobians",
+           "sensor_outputs", "output_map_jacobians", "sampled_state_space", "balanced_truncation",
            "h1_agreement", "transmissibility_set", "load_linear_model", "SLOW_MODE_HZ"]
 
 FD_EPS = 1e-6
@@ -375,25 +375,36 @@ def linearize_mujoco(model: mujoco.MjModel, data: mujoco.MjData, actuators: Sequ
 
 
 def linearize(contact_model: str = "MB_shear", parameters: Mapping[str, object] | None = None,
-              *, tuning=None, eps: float = FD_EPS) -> LinearModel:
+              *, tuning=None, eps: float = FD_EPS, settled_cache: bool = True) -> LinearModel:
     """The settled occupant linearised about its static equilibrium.
 
     Parameters as in :func:`seatmodel.simulate` (``parameters``: FMU-named, e.g.
-    ``body.mass``, ``solver.dt``; ``tuning``: the calibration hook). Inputs: the six seat
-    accelerations :data:`~seatmodel.interface.INPUT_NAMES` (m/s2, rad/s2); outputs: the 72
-    :data:`~seatmodel.interface.OUTPUT_NAMES` (contract units) as deviations from their
-    values at t = 0; sample time ``solver.dt`` (s). The output map is linearised by
-    central finite differences about the equilibrium sensor rows.
+    ``body.mass``, ``solver.dt``; ``tuning``: the calibration hook; ``settled_cache``: the
+    settled-state cache of :class:`~seatmodel.simulator.Simulator`, the same model either
+    way). Inputs: the six seat accelerations :data:`~seatmodel.interface.INPUT_NAMES` (m/s2,
+    rad/s2); outputs: the 72 :data:`~seatmodel.interface.OUTPUT_NAMES` (contract units) as
+    deviations from their values at t = 0; sample time ``solver.dt`` (s). The output map is
+    linearised by central finite differences about the equilibrium sensor rows.
     """
-    from .scene import DRIVE_ACTUATORS
     from .simulator import Simulator
 
-    sim = Simulator(parameters, contact_model=contact_model, tuning=tuning)
+    sim = Simulator(parameters, contact_model=contact_model, tuning=tuning,
+                    settled_cache=settled_cache)
+    return linearize_simulator(sim, eps=eps)
+
+
+def linearize_simulator(sim, *, eps: float = FD_EPS) -> LinearModel:
+    """:func:`linearize` of an existing :class:`~seatmodel.simulator.Simulator` (settled
+    once, e.g. also run in time); it is reset to t = 0 first and left there."""
+    from .scene import DRIVE_ACTUATORS
+
     sim.reset()
     m, d = sim.model, sim.data
     drive = [m.actuator(n).id for n in DRIVE_ACTUATORS]
     outs = output_map_jacobians(sim.outmap, d.sensordata.copy(), OUTPUT_NAMES)
-    return linearize_mujoco(m, d, drive, outs, input_names=INPUT_NAMES, eps=eps)
+    lm = linearize_mujoco(m, d, drive, outs, input_names=INPUT_NAMES, eps=eps)
+    sim.reset()
+    return lm
 
 
 # -- comparison with the random-input estimate -----------------------------------------

@@ -180,6 +180,18 @@ def test_small_input_gives_the_same_sequence_as_simulate(linear_models):
         assert shifted[OUTPUT_NAMES.index(name)] > 0.01, name
 
 
+def test_linearize_from_the_settled_state_cache_is_the_same_model(tmp_path, monkeypatch):
+    monkeypatch.setenv("SEATMODEL_SETTLED_CACHE", str(tmp_path))
+    settled = linearize("MB_shear", settled_cache=False)
+    cold = linearize("MB_shear")  # settles and stores
+    assert len(list(tmp_path.glob("*.settled"))) == 1
+    warm = linearize("MB_shear")  # loads
+    for lm in (cold, warm):
+        for key in ("A", "B", "C", "D", "y_eq"):
+            assert np.array_equal(getattr(lm, key), getattr(settled, key)), key
+    assert warm.state_names == settled.state_names
+
+
 def assert_agrees(lm, run, axis):
     outputs = [f"{s}.a_{axis}" for s in SEGMENTS]
     for a in h1_agreement(lm, run, outputs, f"seat.a_{axis}"):
