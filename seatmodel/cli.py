@@ -1,5 +1,10 @@
-"""The ``seatmodel`` command: simulate, transmissibility, compare-contacts, ride, validate,
-calibrate. Each subcommand writes CSV, PNG plots and a ``summary.md`` into ``--out DIR``.
+"""The ``seatmodel`` command: simulate, transmissibility, linearize, compare-contacts, ride,
+validate, calibrate, render, sweep, each writing CSV, PNG plots and a ``summary.md`` into
+``--out DIR``; and build-fmu, which builds the FMUs the others run.
+
+Commands that run an FMU take ``--fmu PATH``; without it they use a built one
+(:func:`seatmodel.fmu.project.find_fmu` gives the search order) or stop with one line saying
+how to build it.
 
 Imports are lazy, so ``seatmodel --help`` starts fast.
 """
@@ -10,6 +15,11 @@ import argparse
 import sys
 from pathlib import Path
 
+
+FMU_HELP = ("%s.fmu (default: a built one, searched as 'seatmodel build-fmu --help' "
+            "says)")
+
+
 def _common(p: argparse.ArgumentParser, duration: bool = True) -> None:
     p.add_argument("--out", type=Path, required=True, help="output folder (created)")
     if duration:
@@ -19,19 +29,41 @@ def _common(p: argparse.ArgumentParser, duration: bool = True) -> None:
 
 
 def _fmu(path: Path | None, name: str) -> Path:
-    """The FMU to use: the given path, or the checkout's ``build/fmu/<name>.fmu`` (built
-    when missing)."""
-    from seatmodel.fmu.project import build_project_fmus, default_fmu_dir
+    """The FMU to use: ``path`` if given, else a built ``<name>.fmu`` found by
+    :func:`seatmodel.fmu.project.find_fmu` (never built here: a missing one is an error
+    that says how to build it)."""
+    from seatmodel.fmu.project import find_fmu
 
     if path is not None:
         if not path.is_file():
             raise SystemExit(f"error: no FMU at {path}")
         return path
-    default = default_fmu_dir() / f"{name}.fmu"
-    if not default.is_file():
-        print(f"{default} not found: building the FMUs (build_fmu.py)", file=sys.stderr)
-        build_project_fmus(default.parent)
-    return default
+    try:
+        found = find_fmu(name)
+    except FileNotFoundError as exc:
+        raise SystemExit(f"error: {exc}") from None
+    print(f"using {found}", file=sys.stderr)
+    return found
+
+
+def cmd_build_fmu(args) -> int:
+    from seatmodel.errors import FmuError
+    from seatmodel.fmu.project import build_fmus, default_fmu_dir
+
+    out = args.out if args.out is not None else default_fmu_dir()
+    print(f"building SeatedHuman.fmu and VehicleRide.fmu into {out} (about a minute)",
+          file=sys.stderr)
+    try:
+        paths = build_fmus(out, platforms=args.platforms)
+    except FmuError as exc:
+        first, _, rest = str(exc).partition("\n")
+        if rest and args.verbose:
+            print(rest, file=sys.stderr)
+        raise SystemExit(f"error: {first}" + ("" if not rest or args.verbose
+                                              else " (--verbose shows the details)")) from None
+    for p in paths:
+        print(f"built and validated {p}")
+    return 0
 
 
 def cmd_simulate(args) -> int:
@@ -256,6 +288,10 @@ def cmd_sweep(args) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    from seatmodel.config import BACKREST_SUPPORTS, CONTACT_MODELS, POSTURES
+    from seatmodel.fmu.project import fmu_search_dirs
+
+    search = " then ".join(str(d) for d in fmu_search_dirs())
     parser = argparse.ArgumentParser(
         prog="seatmodel", description="Seated-human vibration model: lab tests, contact-model "
         "comparison and rides through the FMUs; results (CSV, PNG, summary.md) go to --out.")
@@ -263,9 +299,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     def lab_options(p):
         p.add_argument("--contact-model", default="MB_shear",
-                       choices=["MB_friction", "MB_shear", "FE"])
-        p.add_argument("--posture", default="erect", choices=["erect", "slouched"])
-        p.add_argument("--backrest-support", default="high", choices=["low", "middle", "high"])
+                       choices=CONTACT_MODELS)
+        p.add_argument("--posture", default="erect", choices=POSTURES)
+        p.add_argument("--backrest-support", default="high", choices=BACKREST_SUPPORTS)
         p.add_argument("--rms", type=float, default=0.3, help="input rms (m/s2), default 0.3")
         p.add_argument("--seed", type=int, default=0, help="random signal seed")
 
@@ -288,34 +324,34 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("linearize", help="the settled occupant as a discrete-time linear state "
                        "space (linear_model.npz, linear_model.mat)")
     p.add_argument("--contact-model", default="MB_shear",
-                   choices=["MB_friction", "MB_shear", "FE"])
-    p.add_argument("--posture", default="erect", choices=["erect", "slouched"])
-    p.add_argument("--backrest-support", default="high", choices=["low", "middle", "high"])
+                   choices=CONTACT_MODELS)
+    p.add_argument("--posture", default="erect", choices=POSTURES)
+    p.add_argument("--backrest-support", default="high", choices=BACKREST_SUPPORTS)
     _common(p, duration=False)
     p.set_defaults(func=cmd_linearize)
 
     p = sub.add_parser("compare-contacts",
                        help="the seed paper's study: 3 contact models x 3 axes through the FMU")
-    p.add_argument("--fmu", type=Path, default=None, help="SeatedHuman.fmu (default build/fmu)")
+    p.add_argument("--fmu", type=Path, default=None, help=FMU_HELP % "SeatedHuman")
     p.add_argument("--workers", type=int, default=None, help="parallel runs (default: cores)")
     _common(p)
     p.set_defaults(func=cmd_compare_contacts)
 
     p = sub.add_parser("ride", help="vehicle + occupant on an ISO 8608 road: ISO 2631-1 comfort")
-    p.add_argument("--fmu", type=Path, default=None, help="SeatedHuman.fmu (default build/fmu)")
+    p.add_argument("--fmu", type=Path, default=None, help=FMU_HELP % "SeatedHuman")
     p.add_argument("--vehicle-fmu", type=Path, default=None,
-                   help="VehicleRide.fmu (default build/fmu)")
+                   help=FMU_HELP % "VehicleRide")
     p.add_argument("--road-class", default="C", choices=list("ABCDEFGH"))
     p.add_argument("--speed", type=float, default=20.0, help="vehicle speed (m/s)")
     p.add_argument("--seed", type=int, default=0, help="road seed")
     p.add_argument("--contact-model", default="MB_shear",
-                   choices=["MB_friction", "MB_shear", "FE"])
+                   choices=CONTACT_MODELS)
     p.add_argument("--workers", type=int, default=None)
     _common(p)
     p.set_defaults(func=cmd_ride)
 
     p = sub.add_parser("validate", help="targets and the seed paper's findings, through the FMU")
-    p.add_argument("--fmu", type=Path, default=None, help="SeatedHuman.fmu (default build/fmu)")
+    p.add_argument("--fmu", type=Path, default=None, help=FMU_HELP % "SeatedHuman")
     p.add_argument("--workers", type=int, default=None)
     _common(p)
     p.set_defaults(func=cmd_validate)
@@ -323,9 +359,9 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("calibrate", help="fit compliance (and, with FRF targets, postural) "
                        "parameters to the human response targets")
     p.add_argument("--contact-models", nargs="+", default=["MB_shear", "MB_friction", "FE"],
-                   choices=["MB_friction", "MB_shear", "FE"])
-    p.add_argument("--posture", default="erect", choices=["erect", "slouched"])
-    p.add_argument("--backrest-support", default="high", choices=["low", "middle", "high"])
+                   choices=CONTACT_MODELS)
+    p.add_argument("--posture", default="erect", choices=POSTURES)
+    p.add_argument("--backrest-support", default="high", choices=BACKREST_SUPPORTS)
     p.add_argument("--maxiter", type=int, default=12, help="generations (default 12)")
     p.add_argument("--popsize", type=int, default=6, help="population per parameter (default 6)")
     p.add_argument("--seed", type=int, default=1, help="optimiser seed (same seed, same result)")
@@ -333,7 +369,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--targets", type=Path, default=None, help="targets CSV (default: shipped)")
     p.add_argument("--frf-targets", type=Path, default=None,
                    help="measured FRFs to fit too (format: seatmodel/data/frf_targets_example.csv)")
-    p.add_argument("--body-from", default=None, choices=["MB_friction", "MB_shear", "FE"],
+    p.add_argument("--body-from", default=None, choices=CONTACT_MODELS,
                    help="hold the body parameters (spine, viscera) at this contact model's "
                         "shipped calibration and fit only the seat (one human for all "
                         "contact models, as in the seed paper)")
@@ -344,10 +380,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_calibrate)
 
     p = sub.add_parser("render", help="PNG picture and MJCF file of the occupant on the seat")
-    p.add_argument("--contact-models", nargs="+", default=["MB_friction", "MB_shear", "FE"],
-                   choices=["MB_friction", "MB_shear", "FE"])
-    p.add_argument("--posture", default="erect", choices=["erect", "slouched"])
-    p.add_argument("--backrest-support", default="high", choices=["low", "middle", "high"])
+    p.add_argument("--contact-models", nargs="+", default=list(CONTACT_MODELS),
+                   choices=CONTACT_MODELS)
+    p.add_argument("--posture", default="erect", choices=POSTURES)
+    p.add_argument("--backrest-support", default="high", choices=BACKREST_SUPPORTS)
     _common(p, duration=False)
     p.set_defaults(func=cmd_render)
 
@@ -360,14 +396,30 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--workers", type=int, default=None,
                    help="local worker processes (default: cores); with --scheduler, wait "
                         "for this many workers")
-    p.add_argument("--fmu", type=Path, default=None, help="SeatedHuman.fmu (default build/fmu)")
+    p.add_argument("--fmu", type=Path, default=None, help=FMU_HELP % "SeatedHuman")
     p.add_argument("--vehicle-fmu", type=Path, default=None,
-                   help="VehicleRide.fmu for ride studies (default build/fmu)")
+                   help="for ride studies: " + FMU_HELP % "VehicleRide")
     p.add_argument("--duration", type=float, default=None,
                    help="simulated seconds per case (default: the spec's [case] duration, "
                         "else 60 s)")
     _common(p, duration=False)
     p.set_defaults(func=cmd_sweep)
+
+    p = sub.add_parser("build-fmu", help="build SeatedHuman.fmu (native) and VehicleRide.fmu "
+                       "(pythonfmu) from the installed package (about a minute)",
+                       description="Build and validate SeatedHuman.fmu and VehicleRide.fmu. "
+                       "Commands that run an FMU look for them, without --fmu, in: "
+                       f"{search}. Needs gcc and binutils; with mingw-w64, SeatedHuman.fmu "
+                       "also gets its win64 binaries.")
+    p.add_argument("--out", type=Path, default=None,
+                   help=f"output folder (default: {fmu_search_dirs()[0]}, where the commands "
+                        "look first)")
+    p.add_argument("--platforms", nargs="+", default=None, choices=["linux64", "win64"],
+                   help="SeatedHuman binaries required (default: linux64, and win64 when "
+                        "mingw-w64 is installed)")
+    p.add_argument("--verbose", action="store_true",
+                   help="on failure, print the compiler's or validator's full output")
+    p.set_defaults(func=cmd_build_fmu)
     return parser
 
 

@@ -69,3 +69,89 @@ def test_ride_short(tmp_path, project_fmus):
     assert _png_ok(tmp_path / "ride.png") and _png_ok(tmp_path / "comfort.png")
     data = np.loadtxt(tmp_path / "ride.csv", delimiter=",", skiprows=1)
     assert data.shape[0] == 8001 and np.all(np.isfinite(data))
+
+
+# ------------------------------------------------------------------ finding and building FMUs
+@pytest.fixture
+def fmu_dirs(tmp_path, monkeypatch):
+    """A fake checkout and a user data folder; returns (checkout build/fmu, user fmu dir)."""
+    from seatmodel.fmu import project
+
+    checkout = tmp_path / "checkout"
+    monkeypatch.setattr(project, "repo_root", lambda: checkout)
+    monkeypatch.setenv("XDG_DATA_HOME", str(tmp_path / "data"))
+    return checkout / "build" / "fmu", tmp_path / "data" / "seatmodel" / "fmu"
+
+
+def _touch(path):
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_bytes(b"PK")
+    return path
+
+
+def test_fmu_search_order_checkout_then_user_folder(fmu_dirs, monkeypatch):
+    from seatmodel.fmu import project
+
+    build, user = fmu_dirs
+    assert project.fmu_search_dirs() == [build, user]
+    assert project.default_fmu_dir() == build  # build-fmu writes where the search starts
+    in_user = _touch(user / "SeatedHuman.fmu")
+    assert project.find_fmu("SeatedHuman") == in_user
+    in_build = _touch(build / "SeatedHuman.fmu")
+    assert project.find_fmu("SeatedHuman") == in_build
+    monkeypatch.setattr(project, "repo_root", lambda: None)  # an installed package
+    assert project.fmu_search_dirs() == [user] and project.default_fmu_dir() == user
+    assert project.find_fmu("SeatedHuman") == in_user
+
+
+def test_command_without_fmu_says_in_one_line_how_to_build_it(fmu_dirs, tmp_path, capsys):
+    build, user = fmu_dirs
+    with pytest.raises(SystemExit) as exc:
+        main(["validate", "--out", str(tmp_path / "out")])
+    assert str(exc.value) == (f"error: no SeatedHuman.fmu in {build} or {user}: build it with "
+                              "'seatmodel build-fmu' (about a minute) or pass --fmu PATH")
+    assert not build.exists() and not user.exists()  # nothing was built behind the user's back
+    assert not (tmp_path / "out").exists()
+
+
+def test_command_uses_found_fmu_and_says_which(fmu_dirs, monkeypatch, tmp_path, capsys):
+    import seatmodel.validation
+
+    build, user = fmu_dirs
+    fmu = _touch(user / "SeatedHuman.fmu")
+    seen = {}
+
+    def fake_validate(path, out, **kw):
+        seen["fmu"] = path
+        out.mkdir(parents=True)
+        (out / "summary.md").write_text("# ok\n")
+
+    monkeypatch.setattr(seatmodel.validation, "validate", fake_validate)
+    assert main(["validate", "--out", str(tmp_path / "out"), "--no-progress"]) == 0
+    assert seen["fmu"] == fmu
+    assert f"using {fmu}" in capsys.readouterr().err
+
+
+def test_build_fmu_without_compiler_fails_in_one_line(fmu_dirs, tmp_path, monkeypatch):
+    empty = tmp_path / "no_tools"
+    empty.mkdir()
+    monkeypatch.setenv("PATH", str(empty))
+    with pytest.raises(SystemExit) as exc:
+        main(["build-fmu", "--out", str(tmp_path / "fmu")])
+    assert str(exc.value) == ("error: gcc and objdump not found: building the FMUs needs a C "
+                              "compiler and binutils (apt-get install gcc binutils)")
+    assert not (tmp_path / "fmu").exists()
+
+
+def test_build_fmu_default_out_is_the_first_search_folder(fmu_dirs, monkeypatch, capsys):
+    from seatmodel.fmu import project
+
+    build, _ = fmu_dirs
+    calls = []
+    monkeypatch.setattr(project, "build_fmus", lambda out, platforms=None: calls.append(
+        (out, platforms)) or [out / "SeatedHuman.fmu", out / "VehicleRide.fmu"])
+    assert main(["build-fmu", "--platforms", "linux64"]) == 0
+    assert calls == [(build, ["linux64"])]
+    assert capsys.readouterr().out.splitlines() == [
+        f"built and validated {build / 'SeatedHuman.fmu'}",
+        f"built and validated {build / 'VehicleRide.fmu'}"]

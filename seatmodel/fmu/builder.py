@@ -11,8 +11,9 @@ out or gets wrong for native hosts:
 - ``modelDescription.xml`` is replaced by :func:`~seatmodel.fmu.model_description.
   write_model_description` output (units, enumerations, InitialUnknowns, capabilities);
 - ``binaries/linux64/<id>.so`` is the FMU's only binary: our FMI 2.0 co-simulation
-  bridge (``fmu_src/native/fmu_loader.c`` + ``fmu_bridge.c``, compiled here with gcc),
-  which finds or starts CPython and calls the slave object through the CPython C API.
+  bridge (``fmu_src/native/fmu_loader.c`` + ``fmu_bridge.c``, see :func:`native_dir`;
+  compiled here with gcc), which finds or starts CPython and calls the slave object
+  through the CPython C API.
   pythonfmu's C++ library is not shipped (its 0.7.0 release corrupts the Python heap
   when several instances share a process); pythonfmu's Python package stays the slave's
   base class and is embedded in ``resources/pythonfmu/`` by its ``FmuBuilder``. Only
@@ -43,10 +44,11 @@ from typing import Iterable, Mapping, Sequence
 
 from seatmodel.errors import FmuError
 from seatmodel.fmu.model_description import write_model_description
+from seatmodel.fmu.project import fmu_src_dir
 from seatmodel.interface import Variable
 
 __all__ = ["build_fmu", "compile_loader", "ENV_PYTHON", "INTERPRETER_FILE",
-           "DEFAULT_REQUIREMENTS", "NATIVE_SOURCES"]
+           "DEFAULT_REQUIREMENTS", "NATIVE_SOURCES", "native_dir"]
 
 ENV_PYTHON = "SEATMODEL_FMU_PYTHON"
 """Environment variable naming the Python executable the FMU's loader starts."""
@@ -57,7 +59,12 @@ INTERPRETER_FILE = "python_interpreter.txt"
 DEFAULT_REQUIREMENTS: tuple[str, ...] = ("numpy", "scipy", "mujoco", "pythonfmu")
 """Distributions written (with installed versions) to ``resources/requirements.txt``."""
 
-NATIVE_DIR = Path(__file__).resolve().parents[2] / "fmu_src" / "native"
+
+def native_dir() -> Path:
+    """The bridge's C sources: ``native/`` of :func:`~seatmodel.fmu.project.fmu_src_dir`."""
+    return fmu_src_dir() / "native"
+
+
 _SKIP_DIRS = {"__pycache__", ".pytest_cache", ".mypy_cache", ".git"}
 _EPOCH = datetime.datetime(2000, 1, 1, tzinfo=datetime.timezone.utc)  # date of the hash probe
 
@@ -86,7 +93,7 @@ def _python_build_info() -> tuple[str, Path]:
 
 
 NATIVE_SOURCES: tuple[str, ...] = ("fmu_loader.c", "fmu_bridge.c")
-"""C files of the FMU binary (in ``fmu_src/native``; headers ``fmu_loader.h``, ``pyapi.h``,
+"""C files of the FMU binary (in :func:`native_dir`; headers ``fmu_loader.h``, ``pyapi.h``,
 ``fmi2_abi.h``)."""
 
 
@@ -146,11 +153,16 @@ def compile_loader(out_file: Path, *, cc: str = "gcc") -> Path:
     which a glibc older than 2.34 provides in ``libdl.so.2`` only.
     """
     include, _ = _python_build_info()
-    srcs = [str(NATIVE_DIR / name) for name in NATIVE_SOURCES]
+    src = native_dir()
+    srcs = [str(src / name) for name in NATIVE_SOURCES]
     cmd = [cc, "-O2", "-Wall", "-fPIC", "-shared", "-fvisibility=hidden", f"-I{include}",
-           f"-I{NATIVE_DIR}", "-o", str(out_file), *srcs,
+           f"-I{src}", "-o", str(out_file), *srcs,
            "-Wl,--push-state,--no-as-needed", "-l:libdl.so.2", "-Wl,--pop-state", "-lpthread"]
-    res = subprocess.run(cmd, capture_output=True, text=True)
+    try:
+        res = subprocess.run(cmd, capture_output=True, text=True)
+    except FileNotFoundError:
+        raise FmuError(f"compiling the FMU loader: {cc} not found (a C compiler is needed: "
+                       "apt-get install gcc)") from None
     if res.returncode != 0:
         raise FmuError(f"compiling the FMU loader failed ({' '.join(cmd)}):\n{res.stderr}")
     return Path(out_file)
@@ -243,7 +255,7 @@ def build_fmu(
                    version=version, author=author, license=license)
     # content hash: module suffix + GUID (same sources and table -> same GUID)
     h = hashlib.sha256()
-    native = sorted(p for p in NATIVE_DIR.iterdir() if p.suffix in (".c", ".h"))
+    native = sorted(p for p in native_dir().iterdir() if p.suffix in (".c", ".h"))
     _hash_paths(h, [slave_script, *project_files, *resources, *native])
     probe = write_model_description(variables, enumerations, units, guid="{}",
                                     generation_date=_EPOCH, **md_args)

@@ -1,6 +1,7 @@
 """Build the native SeatedHuman FMU binary (build time only; no Python runs in the FMU).
 
-``SeatedHuman.so`` is C over libmujoco (``fmu_src/seated_human/``): ``fmi2_glue.c`` is the
+``SeatedHuman.so`` is C over libmujoco (``fmu_src/seated_human/``; installed as
+``seatmodel/fmu_src/seated_human/``, :func:`~seatmodel.fmu.project.fmu_src_dir`): ``fmi2_glue.c`` is the
 generic FMI 2.0 co-simulation glue, ``seated_human.c`` the model. Both include ``config.h``,
 which :func:`write_config_header` generates from the Python package's own tables, so the
 variable table, value references, ranges, enumerations and the simulator constants exist
@@ -44,6 +45,7 @@ from pathlib import Path
 from typing import Callable, Iterable, Sequence
 
 from seatmodel.errors import FmuError
+from seatmodel.fmu.project import fmu_src_dir  # the installed package's or the checkout's
 
 __all__ = ["MODEL_IDENTIFIER", "PLATFORMS", "check_win64_binary", "compile_platforms",
            "compile_seated_human", "compile_seated_human_win64", "fmu_src_dir", "mingw_missing",
@@ -79,11 +81,6 @@ WIN64_SYSTEM_DLLS = re.compile(r"^(kernel32\.dll|msvcrt\.dll|ucrtbase\.dll|"
 WIN64_MSVC_RUNTIME = re.compile(r"^(vcruntime140(_1)?\.dll|msvcp140(_[a-z0-9_]+)?\.dll)$",
                                 re.IGNORECASE)
 """What mujoco.dll may import besides: the Microsoft Visual C++ 2015-2022 runtime."""
-
-
-def fmu_src_dir() -> Path:
-    """``fmu_src/`` of the source tree this package belongs to."""
-    return Path(__file__).resolve().parents[2] / "fmu_src"
 
 
 # ------------------------------------------------------------------ config.h

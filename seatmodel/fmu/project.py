@@ -1,37 +1,142 @@
-"""Where this checkout's FMUs live and how to build them (for the command line).
+"""The project's FMUs: where their sources are, how to build them, where a built one is found.
 
-The FMU sources (``fmu_src/``, ``build_fmu.py``) sit next to the ``seatmodel`` package in a
-checkout; an editable install (the Quickstart's) finds them there.
+The C and pythonfmu sources of the FMUs live in the checkout's ``fmu_src/``; a wheel ships
+them inside the package as ``seatmodel/fmu_src/`` (``setup.py``), so an installed package
+builds the FMUs with no checkout (:func:`build_fmus`, the ``seatmodel build-fmu`` command).
+
+Commands that run an FMU take ``--fmu PATH``; without it :func:`find_fmu` looks, in this
+order, in
+
+1. ``<checkout>/build/fmu`` when the package is imported from a checkout (what
+   ``python build_fmu.py`` and the Quickstart build);
+2. the user's FMU folder :func:`user_fmu_dir`: ``$XDG_DATA_HOME/seatmodel/fmu``, by default
+   ``~/.local/share/seatmodel/fmu``.
+
+``seatmodel build-fmu`` writes to the first of these that applies (:func:`default_fmu_dir`),
+so what it builds is what the commands find. Nothing is built behind the user's back.
 """
 
 from __future__ import annotations
 
-import importlib.util
+import os
+import shutil
 from pathlib import Path
+from typing import Callable, Sequence
 
 import seatmodel
+from seatmodel.errors import FmuError
+
+__all__ = ["FMU_NAMES", "build_fmus", "default_fmu_dir", "find_fmu", "fmu_search_dirs",
+           "fmu_src_dir", "repo_root", "user_data_dir", "user_fmu_dir"]
+
+FMU_NAMES = ("SeatedHuman", "VehicleRide")
+"""The FMUs :func:`build_fmus` builds (model identifiers)."""
+
+BUILD_HINT = "seatmodel build-fmu"
+"""The command that builds the FMUs where :func:`find_fmu` looks."""
+
+C_TOOLS = ("gcc", "objdump")
+C_TOOLS_INSTALL = "apt-get install gcc binutils"
+"""What building the linux64 binaries needs, and how to get it on Debian/Ubuntu."""
+
+
+def _package_dir() -> Path:
+    return Path(seatmodel.__file__).resolve().parent
 
 
 def repo_root() -> Path | None:
-    """The checkout holding ``build_fmu.py`` next to the package, or None."""
-    root = Path(seatmodel.__file__).resolve().parent.parent
+    """The checkout holding ``build_fmu.py`` and ``fmu_src/`` next to the imported package,
+    or None (an installed package)."""
+    root = _package_dir().parent
     return root if (root / "build_fmu.py").is_file() and (root / "fmu_src").is_dir() else None
 
 
+def fmu_src_dir() -> Path:
+    """The FMU sources: ``seatmodel/fmu_src/`` of an installed package, else the checkout's
+    ``fmu_src/``. Raises :class:`FmuError` if neither holds them."""
+    candidates = [_package_dir() / "fmu_src"]
+    root = repo_root()
+    if root is not None:
+        candidates.append(root / "fmu_src")
+    for d in candidates:
+        if (d / "seated_human").is_dir() and (d / "native").is_dir():
+            return d
+    raise FmuError("the FMU sources are missing: looked in "
+                   + ", ".join(str(d) for d in candidates)
+                   + " (reinstall seatmodel from a wheel or a checkout)")
+
+
+def user_data_dir() -> Path:
+    """The user's seatmodel data folder: ``$XDG_DATA_HOME/seatmodel``, by default
+    ``~/.local/share/seatmodel``."""
+    base = os.environ.get("XDG_DATA_HOME") or str(Path.home() / ".local" / "share")
+    return Path(base) / "seatmodel"
+
+
+def user_fmu_dir() -> Path:
+    """Where ``seatmodel build-fmu`` puts the FMUs outside a checkout: ``user_data_dir()/fmu``."""
+    return user_data_dir() / "fmu"
+
+
+def fmu_search_dirs() -> list[Path]:
+    """The folders :func:`find_fmu` looks in, in order: the checkout's ``build/fmu`` (only
+    when the package is imported from a checkout), then :func:`user_fmu_dir`."""
+    root = repo_root()
+    dirs = [root / "build" / "fmu"] if root is not None else []
+    return dirs + [user_fmu_dir()]
+
+
 def default_fmu_dir() -> Path:
-    """``<checkout>/build/fmu`` for a checkout, else ``./build/fmu``."""
-    root = repo_root()
-    return (root if root is not None else Path.cwd()) / "build" / "fmu"
+    """Where ``seatmodel build-fmu`` writes without ``--out``: the first folder of
+    :func:`fmu_search_dirs`."""
+    return fmu_search_dirs()[0]
 
 
-def build_project_fmus(out_dir: Path | None = None) -> list[Path]:
-    """Build SeatedHuman.fmu and VehicleRide.fmu with the checkout's ``build_fmu.py``."""
-    root = repo_root()
-    if root is None:
-        raise FileNotFoundError("the FMU sources (build_fmu.py, fmu_src/) are not next to the "
-                                "installed seatmodel package: build the FMUs in a checkout "
-                                "with 'python build_fmu.py' and pass --fmu PATH")
-    spec = importlib.util.spec_from_file_location("seatmodel_build_fmu", root / "build_fmu.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module.build_all(Path(out_dir) if out_dir is not None else default_fmu_dir())
+def find_fmu(name: str) -> Path:
+    """``<name>.fmu`` from the first folder of :func:`fmu_search_dirs` that has one.
+
+    Raises ``FileNotFoundError`` with one line naming the folders searched and the command
+    that builds it."""
+    dirs = fmu_search_dirs()
+    for d in dirs:
+        path = d / f"{name}.fmu"
+        if path.is_file():
+            return path
+    raise FileNotFoundError(f"no {name}.fmu in {' or '.join(map(str, dirs))}: build it with "
+                            f"'{BUILD_HINT}' (about a minute) or pass --fmu PATH")
+
+
+def _check_tools() -> None:
+    missing = [t for t in C_TOOLS if shutil.which(t) is None]
+    if missing:
+        raise FmuError(f"{' and '.join(missing)} not found: building the FMUs needs a C "
+                       f"compiler and binutils ({C_TOOLS_INSTALL})")
+
+
+def build_fmus(out_dir: Path | None = None, *, platforms: Sequence[str] | None = None,
+               log: Callable[[str], None] | None = None) -> list[Path]:
+    """Build and validate ``SeatedHuman.fmu`` (native) and ``VehicleRide.fmu`` (pythonfmu)
+    into ``out_dir`` (default :func:`default_fmu_dir`); returns their paths.
+
+    ``platforms``: the SeatedHuman binaries required (see
+    :func:`seatmodel.fmu.seated_human.build_seated_human`); ``None`` builds linux64 and, with
+    mingw-w64, win64. ``log`` receives the build's notes (default: stderr). Raises
+    :class:`FmuError` with one line first (a missing compiler, a failed compile or
+    validation)."""
+    from seatmodel.fmu.builder import build_fmu  # noqa: PLC0415 - pythonfmu is heavy
+    from seatmodel.fmu.seated_human import build_seated_human  # noqa: PLC0415
+    from seatmodel.vehicles.variables import (VEHICLE_ENUMERATIONS,  # noqa: PLC0415
+                                              VEHICLE_UNITS, VEHICLE_VARIABLES)
+
+    _check_tools()
+    out_dir = Path(out_dir) if out_dir is not None else default_fmu_dir()
+    src = fmu_src_dir()
+    meta = dict(version=seatmodel.__version__, author="seatmodel developers", license="MIT",
+                default_experiment={"startTime": 0.0, "stopTime": 35.0, "stepSize": 0.001})
+    human = build_seated_human(out_dir, platforms=platforms, log=log, **meta)
+    vehicle = build_fmu(src / "VehicleRide.py", model_identifier="VehicleRide",
+                        variables=VEHICLE_VARIABLES, enumerations=VEHICLE_ENUMERATIONS,
+                        units=VEHICLE_UNITS, out_dir=out_dir, project_files=[_package_dir()],
+                        description="7-DOF full-car ride model on an ISO 8608 road with a "
+                        "seat mounting point", **meta)
+    return [human, vehicle]

@@ -18,7 +18,7 @@ import tempfile
 import uuid
 import zipfile
 from pathlib import Path
-from typing import Mapping, Sequence
+from typing import Callable, Mapping, Sequence
 
 from seatmodel.errors import FmuError
 from seatmodel.fmu.model_description import write_model_description
@@ -43,13 +43,15 @@ def build_seated_human(out_dir: Path, *, version: str | None = None, author: str
                        license: str | None = None,  # noqa: A002 - FMI attribute name
                        default_experiment: Mapping[str, float] | None = None,
                        validate: bool = True,
-                       platforms: Sequence[str] | None = None) -> Path:
+                       platforms: Sequence[str] | None = None,
+                       log: Callable[[str], None] | None = None) -> Path:
     """Build ``out_dir/SeatedHuman.fmu`` and return its path.
 
     ``platforms``: ``None`` for every platform this machine can build (linux64, and win64
     with mingw-w64; without it a message says how to install it), or the platforms
     required, e.g. ``("linux64", "win64")``. The environment variable
-    ``SEATMODEL_FMU_PLATFORMS`` (comma-separated) sets the default.
+    ``SEATMODEL_FMU_PLATFORMS`` (comma-separated) sets the default. ``log`` receives the
+    note that a platform was left out (default: stderr).
     Raises :class:`~seatmodel.errors.FmuError` if compiling or fmpy's validation fails.
     """
     from seatmodel.fmu.model_files import write_model_files  # noqa: PLC0415
@@ -64,7 +66,7 @@ def build_seated_human(out_dir: Path, *, version: str | None = None, author: str
     final = out_dir / f"{MODEL_IDENTIFIER}.fmu"
     with tempfile.TemporaryDirectory(prefix="seatmodel_native_") as tmp:
         tmp = Path(tmp)
-        binaries = compile_platforms(tmp / "build", platforms)
+        binaries = compile_platforms(tmp / "build", platforms, log=log)
         models = tmp / "resources" / "models"
         model_files = write_model_files(models)
         # same binaries, data and variable table -> same GUID
