@@ -1,8 +1,11 @@
 """Model configuration: the FMU/API parameters checked and turned into a frozen dataclass.
 
-Parameter names, units, ranges and defaults are those of the contract
-(:data:`seatmodel.interface.PARAMETERS`). :func:`model_config` is the one place where a user's
-parameter dictionary is validated, for the Python API and the FMU alike.
+Parameter names, units, ranges, defaults and enumeration items are those of the contract
+(:data:`seatmodel.interface.PARAMETERS`, :data:`~seatmodel.interface.ENUMERATIONS`), read
+from that table and written nowhere else. :func:`check_parameter` is the one check of a
+parameter value: :func:`model_config` (the Python API's parameter dictionaries) and
+:class:`ModelConfig` itself (however it is made) apply it; the FMU's C runtime applies the
+same table's min/max, generated into its ``config.h``.
 """
 
 from __future__ import annotations
@@ -11,11 +14,69 @@ import math
 from dataclasses import dataclass, field
 from typing import Mapping
 
-from .interface import PARAMETER_BY_NAME, enum_name
+from .interface import ENUMERATIONS, PARAMETER_BY_NAME, enum_name
 
-CONTACT_MODELS = ("MB_friction", "MB_shear", "FE")
-POSTURES = ("erect", "slouched")
-BACKREST_SUPPORTS = ("low", "middle", "high")
+
+def _items(type_name: str) -> tuple[str, ...]:
+    return tuple(name for name, _ in ENUMERATIONS[type_name])
+
+
+CONTACT_MODELS = _items("ContactModel")
+POSTURES = _items("Posture")
+BACKREST_SUPPORTS = _items("BackrestSupport")
+
+_ENUM_OF = {"contact_model": "ContactModel", "posture": "Posture",
+            "backrest_support": "BackrestSupport"}
+FIELD_OF = {
+    "contact_model": "contact_model",
+    "posture": "posture",
+    "backrest_support": "backrest_support",
+    "body.mass": "body_mass_kg",
+    "body.stature": "stature_m",
+    "contact.friction": "friction",
+    "restraint.stiffness": "restraint_stiffness_n_per_m",
+    "restraint.damping": "restraint_damping_n_s_per_m",
+    "solver.dt": "timestep_s",
+}
+"""FMU parameter name -> :class:`ModelConfig` field."""
+
+
+def check_parameter(name: str, value: object) -> str | float:
+    """Check one FMU-named parameter against the contract's table; return its value as
+    :class:`ModelConfig` holds it (an enumeration's item name, a float).
+
+    Enumerations accept the item name (``"MB_shear"``) or its value (``2``). Raises
+    ``ValueError`` naming the parameter for an unknown name, a non-finite value or a value
+    outside the parameter's min/max.
+    """
+    var = PARAMETER_BY_NAME.get(name)
+    if var is None:
+        raise ValueError(f"unknown parameter {name!r}; known: {', '.join(PARAMETER_BY_NAME)}")
+    if var.kind == "Enumeration":
+        if isinstance(value, float) and value.is_integer():
+            value = int(value)
+        if not isinstance(value, (str, int)) or isinstance(value, bool):
+            raise ValueError(f"parameter {name!r} must be an item name or value, got {value!r}")
+        try:
+            return enum_name(var.declared_type, value)  # type: ignore[arg-type]
+        except ValueError as exc:
+            raise ValueError(f"parameter {name!r}: {exc}") from None
+    if isinstance(value, bool):
+        raise ValueError(f"parameter {name!r} must be a number, got {value!r}")
+    try:
+        x = float(value)  # type: ignore[arg-type]
+    except (TypeError, ValueError):
+        raise ValueError(f"parameter {name!r} must be a number, got {value!r}") from None
+    if not math.isfinite(x):
+        raise ValueError(f"parameter {name!r} must be finite, got {x}")
+    if not (var.min <= x <= var.max):  # type: ignore[operator]
+        raise ValueError(f"parameter {name!r} = {x} {var.unit} is outside its range "
+                         f"[{var.min}, {var.max}]")
+    return x
+
+
+def _default(name: str) -> str | float:
+    return check_parameter(name, PARAMETER_BY_NAME[name].start)
 
 
 @dataclass(frozen=True)
@@ -24,79 +85,43 @@ class ModelConfig:
 
     Attributes carry SI units: ``body_mass_kg`` (kg), ``stature_m`` (m), ``friction`` (-),
     ``restraint_stiffness_n_per_m`` (N/m), ``restraint_damping_n_s_per_m`` (N.s/m),
-    ``timestep_s`` (s). ``rigid`` is a test-only switch: joints locked and contacts made
-    stiff, for the rigid-body limit.
+    ``timestep_s`` (s). Defaults and ranges are the contract's (:data:`FIELD_OF` maps the
+    FMU names); a value outside raises ``ValueError``. ``rigid`` is a test-only switch:
+    joints locked and contacts made stiff, for the rigid-body limit.
     """
 
-    contact_model: str = "MB_shear"
-    posture: str = "erect"
-    backrest_support: str = "high"
-    body_mass_kg: float = 75.0
-    stature_m: float = 1.75
-    friction: float = 1.2
-    restraint_stiffness_n_per_m: float = 8000.0
-    restraint_damping_n_s_per_m: float = 300.0
-    timestep_s: float = 0.001
+    contact_model: str = _default("contact_model")  # type: ignore[assignment]
+    posture: str = _default("posture")  # type: ignore[assignment]
+    backrest_support: str = _default("backrest_support")  # type: ignore[assignment]
+    body_mass_kg: float = _default("body.mass")  # type: ignore[assignment]
+    stature_m: float = _default("body.stature")  # type: ignore[assignment]
+    friction: float = _default("contact.friction")  # type: ignore[assignment]
+    restraint_stiffness_n_per_m: float = _default("restraint.stiffness")  # type: ignore[assignment]
+    restraint_damping_n_s_per_m: float = _default("restraint.damping")  # type: ignore[assignment]
+    timestep_s: float = _default("solver.dt")  # type: ignore[assignment]
     rigid: bool = field(default=False)
 
     def __post_init__(self) -> None:
-        for attr, allowed in (("contact_model", CONTACT_MODELS), ("posture", POSTURES),
-                              ("backrest_support", BACKREST_SUPPORTS)):
-            if getattr(self, attr) not in allowed:
-                raise ValueError(f"unknown {attr} {getattr(self, attr)!r}; allowed: "
-                                 f"{', '.join(allowed)}")
-
-
-_FIELD_OF = {
-    "body.mass": "body_mass_kg",
-    "body.stature": "stature_m",
-    "contact.friction": "friction",
-    "restraint.stiffness": "restraint_stiffness_n_per_m",
-    "restraint.damping": "restraint_damping_n_s_per_m",
-    "solver.dt": "timestep_s",
-}
-_ENUM_OF = {"contact_model": "ContactModel", "posture": "Posture",
-            "backrest_support": "BackrestSupport"}
+        for name, attr in FIELD_OF.items():
+            value = getattr(self, attr)
+            if name in _ENUM_OF and value not in _items(_ENUM_OF[name]):
+                raise ValueError(f"unknown {attr} {value!r}; allowed: "
+                                 f"{', '.join(_items(_ENUM_OF[name]))}")
+            check_parameter(name, value)
 
 
 def model_config(parameters: Mapping[str, object] | None = None,
                  contact_model: str | int | None = None, *, rigid: bool = False) -> ModelConfig:
-    """Check FMU-named ``parameters`` and return the :class:`ModelConfig`.
-
-    Enumerations accept the item name (``"MB_shear"``) or its value (``2``). Raises
-    ``ValueError`` naming the parameter for an unknown name, a non-finite value, or a value
-    outside the parameter's min/max.
-    """
+    """Check FMU-named ``parameters`` (:func:`check_parameter`) and return the
+    :class:`ModelConfig`. ``contact_model``, if given, is the ``contact_model`` parameter
+    (``ValueError`` if ``parameters`` has another)."""
     params = dict(parameters or {})
     if contact_model is not None:
-        if "contact_model" in params and params["contact_model"] != contact_model:
+        if "contact_model" in params and (check_parameter("contact_model", params["contact_model"])
+                                          != check_parameter("contact_model", contact_model)):
             raise ValueError("contact_model given twice with different values")
         params["contact_model"] = contact_model
     kwargs: dict[str, object] = {"rigid": rigid}
     for name, value in params.items():
-        var = PARAMETER_BY_NAME.get(name)
-        if var is None:
-            raise ValueError(f"unknown parameter {name!r}; known: "
-                             f"{', '.join(PARAMETER_BY_NAME)}")
-        if name in _ENUM_OF:
-            if isinstance(value, float) and value.is_integer():
-                value = int(value)
-            if not isinstance(value, (str, int)) or isinstance(value, bool):
-                raise ValueError(f"parameter {name!r} must be an item name or value, "
-                                 f"got {value!r}")
-            try:
-                kwargs[name] = enum_name(_ENUM_OF[name], value)
-            except ValueError as exc:
-                raise ValueError(f"parameter {name!r}: {exc}") from None
-            continue
-        try:
-            x = float(value)  # type: ignore[arg-type]
-        except (TypeError, ValueError):
-            raise ValueError(f"parameter {name!r} must be a number, got {value!r}") from None
-        if not math.isfinite(x):
-            raise ValueError(f"parameter {name!r} must be finite, got {x}")
-        if not (var.min <= x <= var.max):  # type: ignore[operator]
-            raise ValueError(f"parameter {name!r} = {x} {var.unit} is outside its range "
-                             f"[{var.min}, {var.max}]")
-        kwargs[_FIELD_OF[name]] = x
+        kwargs[FIELD_OF.get(name, name)] = check_parameter(name, value)
     return ModelConfig(**kwargs)  # type: ignore[arg-type]

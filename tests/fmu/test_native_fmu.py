@@ -21,7 +21,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from seatmodel.config import model_config
+from seatmodel.config import FIELD_OF, ModelConfig, model_config
 from seatmodel.interface import OUTPUT_NAMES, PARAMETER_BY_NAME, enum_name, enum_value
 from seatmodel.parametric import parametric_model
 from seatmodel.errors import SimulationError
@@ -332,6 +332,34 @@ def test_enumerations_and_parameters_reach_the_native_model(human_dir):
     assert y0[0] == pytest.approx(-75.0 * 9.80665, rel=1e-3)
     assert y1[0] == pytest.approx(-100.0 * 9.80665, rel=1e-3)
     assert enum_value("ContactModel", "FE") == 3
+
+
+@pytest.mark.parametrize("name", CONTINUOUS)
+def test_fmu_and_python_api_accept_exactly_the_contracts_parameter_range(human_dir, name):
+    """One table of ranges: its min and max are accepted, the next double beyond either is
+    rejected, by the FMU and by the Python API (model_config and ModelConfig) alike."""
+    var = PARAMETER_BY_NAME[name]
+    field = FIELD_OF[name]
+    run = Logged(human_dir, f"range_{name}")
+    run.fmu.setupExperiment(startTime=0.0)
+    run.fmu.enterInitializationMode()
+    vr = run.vr[name]
+    for ok in (var.min, var.max):
+        assert getattr(model_config({name: ok}), field) == ok
+        assert getattr(ModelConfig(**{field: ok}), field) == ok
+        run.fmu.setReal([vr], [ok])
+        assert run.fmu.getReal([vr]) == [ok]
+    for bad in (np.nextafter(var.min, -np.inf), np.nextafter(var.max, np.inf)):
+        with pytest.raises(ValueError, match=f"parameter '{re.escape(name)}' = .* is outside "
+                           f"its range \\[{var.min}, {var.max}\\]"):
+            model_config({name: float(bad)})
+        with pytest.raises(ValueError, match=f"parameter '{re.escape(name)}' = "):
+            ModelConfig(**{field: float(bad)})
+        run.expect_error(run.fmu.setReal, [vr], [float(bad)],
+                         match=f"parameter '{name}' = {float(bad)!r} {var.unit} is outside "
+                               f"[{var.min!r}, {var.max!r}]; rejected")
+        assert run.fmu.getReal([vr]) == [var.max]  # the last accepted value is kept
+    run.fmu.freeInstance()
 
 
 # ------------------------------------------------------------------ bad input, broken physics
