@@ -5,10 +5,6 @@ class SeatModelError(Exception):
     """Base class of every error seatmodel raises on purpose."""
 
 
-class ModelBuildError(SeatModelError):
-    """The MJCF scene could not be generated or compiled."""
-
-
 class SimulationError(SeatModelError):
     """The physics became invalid (non-finite state, instability)."""
 

@@ -26,11 +26,8 @@ from typing import Callable, Sequence
 import seatmodel
 from seatmodel.errors import FmuError
 
-__all__ = ["FMU_NAMES", "build_fmus", "default_fmu_dir", "find_fmu", "fmu_search_dirs",
+__all__ = ["build_fmus", "default_fmu_dir", "find_fmu", "fmu_search_dirs",
            "fmu_src_dir", "repo_root", "user_data_dir", "user_fmu_dir"]
-
-FMU_NAMES = ("SeatedHuman", "VehicleRide")
-"""The FMUs :func:`build_fmus` builds (model identifiers)."""
 
 BUILD_HINT = "seatmodel build-fmu"
 """The command that builds the FMUs where :func:`find_fmu` looks."""
