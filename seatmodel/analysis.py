@@ -25,6 +25,7 @@ __all__ = [
     "transmissibility",
     "transmissibility_matrix",
     "apparent_mass",
+    "at_frequency",
     "magnitude",
     "phase_deg",
     "peak",
@@ -284,11 +285,28 @@ def apparent_mass(force: Any, acc: Any, fs: float, nperseg: int | None = None,
     if normalise_at is not None:
         if not (math.isfinite(normalise_at) and f[1] <= normalise_at <= f[-1]):
             raise ValueError(f"normalise_at = {normalise_at} Hz is outside {f[1]:g}..{f[-1]:g} Hz")
-        ref = abs(m[int(np.argmin(np.abs(f - normalise_at)))])
+        ref = abs(at_frequency(f, m, normalise_at))
         if not (np.isfinite(ref) and ref > 0):
             raise ValueError(f"apparent mass is zero or undefined at {normalise_at} Hz")
         m = m / ref
     return f, m, coh
+
+
+def at_frequency(f: Any, H: Any, freq: float, axis: int = -1) -> Any:
+    """``H`` at the frequency bin nearest ``freq`` (Hz): the rule :func:`apparent_mass`
+    normalises with, e.g. the apparent mass at 0.5 Hz in kg, ``abs(at_frequency(f, M, 0.5))``.
+
+    ``f`` (Hz) is the frequency axis of ``H`` along ``axis``; returns a scalar for 1-D ``H``,
+    else the slice at that bin. Raises ``ValueError`` if ``freq`` is not finite or lies
+    outside ``f[0] .. f[-1]``.
+    """
+    f = np.asarray(f, dtype=float)
+    H = np.asarray(H)
+    if f.ndim != 1 or f.size == 0 or H.shape[axis] != f.size:
+        raise ValueError(f"f must be 1-D and match H along axis {axis}: f {f.shape}, H {H.shape}")
+    if not (math.isfinite(freq) and f[0] <= freq <= f[-1]):
+        raise ValueError(f"frequency {freq} Hz is outside {f[0]:g}..{f[-1]:g} Hz")
+    return np.take(H, int(np.argmin(np.abs(f - freq))), axis=axis)
 
 
 def magnitude(H: Any) -> np.ndarray:

@@ -248,3 +248,27 @@ def test_plot_transmissibility_and_comfort_bars(tmp_path):
     assert max(b.get_height() for b in bars) == pytest.approx(
         max(r.k_a_w for r in table.rows if r.quantity != "MSDV"))
     assert out2.stat().st_size > 1000
+
+
+def test_at_frequency_is_the_nearest_bin_apparent_mass_normalises_with():
+    f = np.arange(0.0, 10.01, 0.05)  # the default 20 s segments' bins
+    H = (1.0 + f) * np.exp(1j * f)
+    assert an.at_frequency(f, H, 0.5) == H[10]
+    assert an.at_frequency(f, H, 0.524) == H[10] and an.at_frequency(f, H, 0.526) == H[11]
+    stack = np.stack([H, 2 * H])  # (2, len(f)): the slice at that bin
+    np.testing.assert_array_equal(an.at_frequency(f, stack, 0.5), [H[10], 2 * H[10]])
+    np.testing.assert_array_equal(an.at_frequency(f, stack.T, 0.5, axis=0), [H[10], 2 * H[10]])
+    for bad in (-0.1, 10.5, float("nan")):
+        with pytest.raises(ValueError, match="outside|frequency"):
+            an.at_frequency(f, H, bad)
+    with pytest.raises(ValueError, match="match H"):
+        an.at_frequency(f[:-1], H, 0.5)
+    # apparent_mass(normalise_at=) divides by exactly |M| at that bin
+    fs, m = 500.0, 75.0
+    a = random_noise(60.0, fs, seed=4)
+    num, den = sdof_tf(fn=5.0, zeta=0.3)
+    ab, _ = simulate(num, den, a, fs)
+    fm, M, _ = an.apparent_mass(-m * ab, a, fs)
+    _, Mn, _ = an.apparent_mass(-m * ab, a, fs, normalise_at=0.5)
+    np.testing.assert_array_equal(Mn, M / abs(an.at_frequency(fm, M, 0.5)))
+    assert abs(an.at_frequency(fm, M, 0.5)) == pytest.approx(m, rel=0.02)  # ~ static mass
