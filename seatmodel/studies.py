@@ -3,6 +3,10 @@
 Each run of an FMU happens in a fresh worker process (``max_tasks_per_child=1``), up to one
 per core: runs are independent, the machine's cores are used, and every FMU instance starts
 in a clean process whatever the FMI host library does with repeated instantiation.
+:func:`run_lab_fmu` and :func:`run_ride` also take a
+:class:`seatmodel.cosim.harness.InstancePool` (``pool=``): then the FMUs are extracted once
+per process and their instances reset and reused from run to run (``seatmodel sweep``'s
+workers do this); the results are the same bits as with new instances.
 """
 
 from __future__ import annotations
@@ -15,11 +19,14 @@ import time
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable, Mapping, Sequence
+from typing import TYPE_CHECKING, Callable, Mapping, Sequence
 
 import numpy as np
 
 from .excitation import lab_input, random_noise
+
+if TYPE_CHECKING:
+    from .cosim.harness import InstancePool
 
 LAB_FS_HZ = 1000.0
 #: Outputs recorded in a lab run (translations of all five points, rotations of three).
@@ -49,11 +56,15 @@ def lab_outputs() -> list[str]:
     return names
 
 
-def run_lab_fmu(fmu_path: str | os.PathLike, run: LabRun) -> dict:
+def run_lab_fmu(fmu_path: str | os.PathLike, run: LabRun, *,
+                pool: InstancePool | None = None) -> dict:
     """Run ``SeatedHuman.fmu`` on the lab signal of ``run`` (in this process).
 
     Returns a dict of arrays keyed by contract names (``time``, ``seat.a_*`` inputs and
-    :func:`lab_outputs`) plus ``timing`` (wall seconds of initialisation and stepping).
+    :func:`lab_outputs`) plus ``timing`` (wall seconds: ``construction_s``,
+    ``instantiation_s``, ``initialization_s``, ``stepping_s``; see
+    :attr:`seatmodel.cosim.harness.CoSimulation.timing`). With ``pool`` the instance comes
+    from (and goes back to) that :class:`~seatmodel.cosim.harness.InstancePool`.
     """
     from .cosim.harness import CoSimulation, Signal
 
@@ -67,7 +78,8 @@ def run_lab_fmu(fmu_path: str | os.PathLike, run: LabRun) -> dict:
     signals = {f"occupant.{names[k]}": Signal(t, acc[:, k], interpolation="hold")
                for k in range(6) if np.any(acc[:, k])}
     with CoSimulation({"occupant": fmu_path}, 1.0 / LAB_FS_HZ, parameters={"occupant": params},
-                      signals=signals, record=[f"occupant.{o}" for o in lab_outputs()]) as sim:
+                      signals=signals, record=[f"occupant.{o}" for o in lab_outputs()],
+                      pool=pool) as sim:
         res = sim.run(run.duration_s)
         timing = dict(sim.timing)
     out = {"time": res["time"], "timing": timing}
@@ -222,11 +234,14 @@ RIDE_RECORD = ("vehicle.seat.a_x", "vehicle.seat.a_y", "vehicle.seat.a_z",
                "occupant.seat.F_z", "occupant.contact.backrest.F_x")
 
 
-def run_ride(vehicle_fmu: str, occupant_fmu: str, case: RideCase) -> dict:
+def run_ride(vehicle_fmu: str, occupant_fmu: str, case: RideCase, *,
+             pool: InstancePool | None = None) -> dict:
     """Couple VehicleRide and SeatedHuman (Gauss-Seidel, 1 ms) on ``case`` (this process).
 
     With ``feedback`` the occupant's seat force and moment drive the vehicle (two-way);
-    without, the vehicle only carries its static preload (one-way).
+    without, the vehicle only carries its static preload (one-way). With ``pool`` both
+    instances come from (and go back to) that
+    :class:`~seatmodel.cosim.harness.InstancePool`.
     """
     from .cosim.harness import CoSimulation
 
@@ -241,7 +256,7 @@ def run_ride(vehicle_fmu: str, occupant_fmu: str, case: RideCase) -> dict:
               "occupant": {"contact_model": case.contact_model, **dict(case.occupant_parameters)}}
     with CoSimulation({"vehicle": vehicle_fmu, "occupant": occupant_fmu}, 1e-3,
                       parameters=params, connections=connections, order=["vehicle", "occupant"],
-                      method="gauss-seidel", record=list(RIDE_RECORD)) as sim:
+                      method="gauss-seidel", record=list(RIDE_RECORD), pool=pool) as sim:
         res = sim.run(case.duration_s)
         timing = dict(sim.timing)
     out = {"time": res["time"], "timing": timing}
