@@ -44,16 +44,27 @@ reference experiments' and ``seatmodel ride``'s seed). By default every case of 
 therefore sees the same input (common random numbers: differences between rows come from
 the parameters, not from the noise); put ``seed`` (``road.seed``) in ``[grid]`` for
 replications. A case's row is the same whatever the cluster, the number of workers or what
-ran before it in the same worker (each case is a fresh FMU instance).
+ran before it in the same worker: an instance is reset to its start values before each case
+and the case sets all its parameters again, and for both FMUs a reset instance gives the
+same bits as a new one (tests/cosim/test_pool.py, tests/test_sweep.py).
 
 How the FMU reaches the workers
 -------------------------------
 The client reads the FMU files and registers a worker plugin holding their bytes; the
 scheduler hands it to every worker that is, or later becomes, part of the cluster
-(a restarted worker included). Each worker writes the FMU once into its own local
-directory (re-packed without compression, so the harness' per-case extraction is a plain
-copy) and reuses that file for every case. Workers need seatmodel installed, no shared file
-system and no path of the client.
+(a restarted worker included). Each worker writes the FMU files once into its own local
+directory. Workers need seatmodel installed, no shared file system and no path of the client.
+
+Each worker loads the FMUs once and reuses them across cases: the plugin holds a
+:class:`seatmodel.cosim.harness.InstancePool`, so the worker reads each model description
+and extracts each FMU once, and keeps its instances (one SeatedHuman, and for rides one
+VehicleRide) from case to case: ``fmi2Reset``, the case's parameters,
+``fmi2SetupExperiment``, ``fmi2EnterInitializationMode`` / ``fmi2ExitInitializationMode``.
+SeatedHuman also keeps its compiled model when the next case has the same occupant
+parameters (a reset to the settled state; no compiling and settling again). After a failed
+case (an error status, an unstable step) its instances are freed and the next case
+instantiates new ones, so a failure never leaks into another case's row. The plugin's
+teardown (end of the sweep, or the worker closing) frees the instances and removes the files.
 
 Failures, worker deaths and resume
 ----------------------------------
@@ -84,14 +95,16 @@ import tempfile
 import threading
 import time
 import warnings
-import zipfile
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from types import MappingProxyType
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from distributed import WorkerPlugin
+
+if TYPE_CHECKING:
+    from .cosim.harness import InstancePool
 
 __all__ = ["KINDS", "SweepSpec", "Case", "load_spec", "check_spec", "run_case", "main_effects",
            "run"]
@@ -363,6 +376,10 @@ def _text(v: Any) -> str:
     return str(v)
 
 
+_UNZIPDIR = re.compile(re.escape(tempfile.gettempdir()) + r"/cosim_[A-Za-z0-9_]+"
+                       r"|(?:/[^\s/'\"|]+)*/cosim_[A-Za-z0-9_]+")
+
+
 def _error_text(exc: BaseException) -> str:
     """One line: the exception's first line plus the FMU log's error lines, paths removed."""
     lines = str(exc).splitlines() or [""]
@@ -370,13 +387,13 @@ def _error_text(exc: BaseException) -> str:
     parts += [ln.strip() for ln in lines[1:]
               if ln.strip().startswith(("[Error]", "[Fatal]", "[Discard]"))]
     text = " | ".join(parts)
-    # the harness extracts each FMU into a fresh temporary folder: keep rows deterministic
-    text = re.sub(re.escape(tempfile.gettempdir()) + r"/cosim_[A-Za-z0-9_]+", "<unzipdir>",
-                  text)
+    # FMUs are extracted into folders named cosim_* (a fresh one per run, or one per worker
+    # with a pool) wherever they are: keep rows deterministic
+    text = _UNZIPDIR.sub("<unzipdir>", text)
     return text if len(text) <= _MAX_ERROR_CHARS else text[:_MAX_ERROR_CHARS - 3] + "..."
 
 
-def _lab_metrics(case: Case, occupant_fmu: str) -> dict[str, float]:
+def _lab_metrics(case: Case, occupant_fmu: str, pool) -> dict[str, float]:
     from .analysis import peak, transmissibility
     from .studies import LAB_FS_HZ, LabRun, run_lab_fmu
 
@@ -386,7 +403,7 @@ def _lab_metrics(case: Case, occupant_fmu: str) -> dict[str, float]:
     axis, rms, seed = params.pop("axis"), params.pop("rms"), params.pop("seed")
     contact_model = params.pop("contact_model", "MB_shear")
     res = run_lab_fmu(occupant_fmu, LabRun(contact_model, axis, case.duration_s, float(rms),
-                                           int(seed), params))
+                                           int(seed), params), pool=pool)
     x = res[f"seat.a_{axis}"]
     out = {}
     for seg in LAB_SEGMENTS:
@@ -398,7 +415,8 @@ def _lab_metrics(case: Case, occupant_fmu: str) -> dict[str, float]:
     return out
 
 
-def _ride_metrics(case: Case, occupant_fmu: str, vehicle_fmu: str) -> dict[str, float]:
+def _ride_metrics(case: Case, occupant_fmu: str, vehicle_fmu: str, pool
+                  ) -> dict[str, float]:
     from .studies import RideCase, ride_comfort, run_ride
 
     params = dict(case.values)
@@ -410,7 +428,7 @@ def _ride_metrics(case: Case, occupant_fmu: str, vehicle_fmu: str) -> dict[str, 
     res = run_ride(vehicle_fmu, occupant_fmu,
                    RideCase(road_class=road, speed_m_s=float(speed), duration_s=case.duration_s,
                             seed=int(seed), contact_model=contact_model,
-                            occupant_parameters=params))
+                            occupant_parameters=params), pool=pool)
     table = ride_comfort(res)
     out = {}
     for position, sig in RIDE_SIGNALS:
@@ -425,20 +443,24 @@ def _ride_metrics(case: Case, occupant_fmu: str, vehicle_fmu: str) -> dict[str, 
 
 
 def run_case(case: Case, occupant_fmu: str | os.PathLike,
-             vehicle_fmu: str | os.PathLike | None = None) -> dict[str, Any]:
+             vehicle_fmu: str | os.PathLike | None = None, *,
+             pool: InstancePool | None = None) -> dict[str, Any]:
     """Run one case in this process and return its row (column -> value).
 
     Metrics are floats and ``error`` is ""; when the case fails the row has no metrics and
     ``error`` holds a one-line message (exception type, message, the FMU log's error lines).
+    With ``pool`` (:class:`seatmodel.cosim.harness.InstancePool`) the FMU instances are
+    taken from it and given back (freed after a failure); the row is the same as without.
     """
     row: dict[str, Any] = dict(case.values)
     try:
         if case.kind == "lab":
-            metrics = _lab_metrics(case, os.fspath(occupant_fmu))
+            metrics = _lab_metrics(case, os.fspath(occupant_fmu), pool)
         else:
             if vehicle_fmu is None:
                 raise ValueError("a ride needs VehicleRide.fmu")
-            metrics = _ride_metrics(case, os.fspath(occupant_fmu), os.fspath(vehicle_fmu))
+            metrics = _ride_metrics(case, os.fspath(occupant_fmu), os.fspath(vehicle_fmu),
+                                    pool)
         row.update(metrics)
         row[ERROR_COLUMN] = ""
     except Exception as exc:  # noqa: BLE001 - every failure of a case becomes its row
@@ -447,20 +469,10 @@ def run_case(case: Case, occupant_fmu: str | os.PathLike,
 
 
 # --------------------------------------------------------------------------- workers
-def _stored_copy(data: bytes, path: Path) -> None:
-    """Write the FMU (zip) ``data`` to ``path`` without compression (same members)."""
-    tmp = path.with_name(path.name + ".part")
-    with zipfile.ZipFile(io.BytesIO(data)) as src, zipfile.ZipFile(tmp, "w",
-                                                                   zipfile.ZIP_STORED) as dst:
-        for info in src.infolist():
-            data_member = src.read(info)
-            dst.writestr(info, data_member, compress_type=zipfile.ZIP_STORED)
-    os.replace(tmp, path)
-
-
 class _FmuFiles(WorkerPlugin):
     """Brings FMU files, as bytes, to every worker of the cluster (also workers that join
-    later, e.g. restarted ones); each worker writes them once into its local directory.
+    later, e.g. restarted ones); each worker writes them once into its local directory and
+    keeps an :class:`~seatmodel.cosim.harness.InstancePool` over them for its cases.
 
     ``files``: role (``"occupant"``, ``"vehicle"``) -> (file name, bytes).
     """
@@ -478,18 +490,27 @@ class _FmuFiles(WorkerPlugin):
         self.name = f"seatmodel-sweep-fmus-{self.digest}-{os.urandom(4).hex()}"
         self.paths: dict[str, str] = {}
         self.directory: str | None = None
+        self.pool: InstancePool | None = None
 
     def setup(self, worker) -> None:
+        from .cosim.harness import InstancePool
+
         d = Path(worker.local_directory) / "seatmodel-sweep-fmus" / self.name
         d.mkdir(parents=True, exist_ok=True)
         for role, (filename, data) in self.files.items():
             path = d / filename
-            _stored_copy(data, path)
+            tmp = path.with_name(path.name + ".part")
+            tmp.write_bytes(data)
+            os.replace(tmp, path)
             self.paths[role] = str(path)
         self.files = {}  # the worker keeps the file, not a second copy in memory
         self.directory = str(d)
+        self.pool = InstancePool(d)
 
     def teardown(self, worker) -> None:
+        if self.pool is not None:
+            # a case still running (cancelled) keeps its instance until it ends; then freed
+            self.pool.close()
         if self.directory:
             shutil.rmtree(self.directory, ignore_errors=True)
 
@@ -502,7 +523,8 @@ def _run_on_worker(case: Case, plugin_name: str) -> dict[str, Any]:
     if plugin is None or "occupant" not in getattr(plugin, "paths", {}):
         raise RuntimeError(f"worker has no FMU files (plugin {plugin_name} missing)")
     with _CASE_LOCK:
-        return run_case(case, plugin.paths["occupant"], plugin.paths.get("vehicle"))
+        return run_case(case, plugin.paths["occupant"], plugin.paths.get("vehicle"),
+                        pool=plugin.pool)
 
 
 # --------------------------------------------------------------------------- results file

@@ -221,8 +221,8 @@ def test_two_sweeps_never_write_one_folder(fmu, tmp_path):
 
 # --------------------------------------------------------------------------- dask cluster
 def test_external_scheduler_and_worker_give_identical_rows(local_sweep, fmu, tmp_path):
+    import hashlib
     import shutil
-    import zipfile
 
     from distributed import Client
 
@@ -232,6 +232,7 @@ def test_external_scheduler_and_worker_give_identical_rows(local_sweep, fmu, tmp
         gone.parent.mkdir()
         shutil.copy(fmu, gone)
         plugin = sweep._FmuFiles({"occupant": (gone.name, gone.read_bytes())})
+        digest = hashlib.sha256(gone.read_bytes()).hexdigest()
         shutil.rmtree(gone.parent)
         case = sweep.load_spec(SPEC_2X2).cases()[0]
         with Client(address, timeout="30s") as client:
@@ -241,20 +242,53 @@ def test_external_scheduler_and_worker_give_identical_rows(local_sweep, fmu, tmp
 
             def worker_copy(dask_worker):
                 path = Path(dask_worker.plugins[plugin.name].paths["occupant"])
-                with zipfile.ZipFile(path) as z:
-                    stored = {i.compress_type for i in z.infolist()} == {zipfile.ZIP_STORED}
-                return str(path), dask_worker.local_directory, stored
+                return (str(path), dask_worker.local_directory,
+                        hashlib.sha256(path.read_bytes()).hexdigest())
 
-            (path, local_dir, stored), = client.run(worker_copy).values()
+            (path, local_dir, copied), = client.run(worker_copy).values()
             client.unregister_worker_plugin(plugin.name)
-        assert path.startswith(local_dir) and stored and not gone.exists()
+        assert path.startswith(local_dir) and copied == digest and not gone.exists()
         assert Path(local_dir).is_relative_to(tmp_path / "worker0")
         assert row["error"] == "" and row["head.a_z.peak_gain"] > 1
-        assert not Path(path).exists()  # the plugin's teardown removed the worker's copy
+        assert not Path(path).parent.exists()  # teardown removed the copy and extraction
         path = sweep.run(SPEC_2X2, tmp_path / "out", scheduler=address, workers=1, fmu=fmu,
                          progress=False)
     # one worker instead of two, another scheduler: the same file, byte for byte
     assert path.read_bytes() == (local_sweep / "results.csv").read_bytes()
+
+
+def test_a_worker_loads_the_fmu_once_and_reuses_it_across_cases(fmu):
+    """One worker runs cases one after the other, a failing one among them: it extracts the
+    FMU once and resets one instance from case to case (a new one only after the failure),
+    and every row, the error row included, is the row of that case run alone on a new
+    instance."""
+    import logging
+
+    from distributed import Client, LocalCluster
+
+    cases = sweep.load_spec(SPEC_2X2).cases()
+    # 500 m/s2 rms: the input leaves the FMU's accepted range mid-run (fmi2Error)
+    bad = sweep.load_spec({"case": {"kind": "lab", "duration": DURATION_S,
+                                    "rms": 500.0}}).cases()[0]
+    order = [cases[3], cases[0], bad, cases[1], cases[2]]
+    plugin = sweep._FmuFiles({"occupant": (fmu.name, fmu.read_bytes())})
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=True,
+                      dashboard_address=None, silence_logs=logging.ERROR) as cluster, \
+            Client(cluster) as client:
+        client.register_plugin(plugin, name=plugin.name)
+        rows = [client.submit(sweep._run_on_worker, case, plugin.name, pure=False).result()
+                for case in order]  # one at a time: this order on the worker
+
+        def pool_counts(dask_worker):
+            return dict(dask_worker.plugins[plugin.name].pool.counts)
+
+        (counts,) = client.run(pool_counts).values()
+        client.unregister_worker_plugin(plugin.name)
+    assert counts == {"extractions": 1, "instantiations": 2, "resets": 3, "freed": 1}
+    assert rows[2]["error"].startswith("FmuError: ") and "is outside" in rows[2]["error"]
+    assert all(row["error"] == "" for k, row in enumerate(rows) if k != 2)
+    for case, row in zip(order, rows):
+        assert row == sweep.run_case(case, fmu), case  # exactly, the error text included
 
 
 @pytest.mark.slow
