@@ -18,7 +18,7 @@ from typing import Mapping
 
 import numpy as np
 
-from .analysis import apparent_mass, peak, transmissibility
+from .analysis import peak, transmissibility
 
 
 @dataclass(frozen=True)
@@ -92,24 +92,47 @@ def load_frf_targets(path: str | Path) -> list[FrfPoint]:
     return out
 
 
+VERTICAL_OUTPUTS = ("seat.F_z", "pelvis.a_z", "trunk.a_z", "head.a_z")
+"""The outputs the vertical measures read, each per unit ``seat.a_z``."""
+
+
 def vertical_measures(run: Mapping[str, np.ndarray], fs: float = 1000.0) -> dict[str, float]:
     """The numeric vertical target quantities of a vertical lab run.
 
     Keys are target names: low-frequency transmissibility (its worst deviation from 1 is
     reported as the value farthest from 1 among pelvis, trunk and head at 0.1-0.5 Hz),
     apparent-mass resonance (Hz) and normalised peak, seat-to-head resonance (Hz) and peak.
+    The curves are H1 estimates (:func:`seatmodel.analysis.transmissibility`, default
+    segments); :func:`vertical_measures_from_curves` computes the same from any curves.
     """
     x = np.asarray(run["seat.a_z"])
-    f, m, _ = apparent_mass(run["seat.F_z"], x, fs)
-    m05 = abs(m[np.argmin(np.abs(f - 0.5))])
+    f = None
+    curves = {}
+    for name in VERTICAL_OUTPUTS:
+        f, curves[name], _ = transmissibility(x, run[name], fs)
+    return vertical_measures_from_curves(f, curves)
+
+
+def vertical_measures_from_curves(f: np.ndarray, curves: Mapping[str, np.ndarray]
+                                  ) -> dict[str, float]:
+    """:func:`vertical_measures` from frequency responses per unit ``seat.a_z``.
+
+    ``f`` (Hz) the frequency bins; ``curves`` maps each of :data:`VERTICAL_OUTPUTS` to its
+    complex response at ``f`` (``seat.F_z`` in N per m/s2, the apparent mass being minus
+    that; the accelerations in (m/s2)/(m/s2)), e.g. H1 estimates of a run or a linear
+    model's response at the same bins. Bins where a curve is not finite (the linear model at
+    f = 0) are never the peak; the resonances are bins of ``f`` (no interpolation), and the
+    0.5 Hz apparent mass is taken at the bin nearest 0.5 Hz.
+    """
+    f = np.asarray(f, dtype=float)
+    m = -np.asarray(curves["seat.F_z"])
+    m05 = float(abs(m[np.argmin(np.abs(f - 0.5))]))
     fa, ga = peak(f, m, (1.0, 12.0))
-    f2, h, _ = transmissibility(x, run["head.a_z"], fs)
-    fh, gh = peak(f2, h, (1.0, 12.0))
-    low = (f2 >= 0.1) & (f2 <= 0.5)
+    fh, gh = peak(f, curves["head.a_z"], (1.0, 12.0))
+    low = (f >= 0.1) & (f <= 0.5)
     worst = 1.0
     for seg in ("pelvis", "trunk", "head"):
-        _, hs, _ = transmissibility(x, run[f"{seg}.a_z"], fs)
-        mags = np.abs(hs[low])
+        mags = np.abs(np.asarray(curves[f"{seg}.a_z"])[low])
         cand = mags[np.argmax(np.abs(mags - 1.0))]
         if abs(cand - 1.0) > abs(worst - 1.0):
             worst = float(cand)
@@ -121,13 +144,26 @@ def vertical_measures(run: Mapping[str, np.ndarray], fs: float = 1000.0) -> dict
 def frf_measures(runs: Mapping[str, Mapping[str, np.ndarray]], points: list[FrfPoint],
                  fs: float = 1000.0) -> list[tuple[FrfPoint, float]]:
     """Model gain at each user FRF point; ``runs`` maps excitation axis -> lab run."""
-    out = []
-    cache: dict[tuple[str, str], tuple] = {}
+    curves: dict[str, tuple[np.ndarray, dict[str, np.ndarray]]] = {}
     for p in points:
-        key = (p.axis, p.output)
-        if key not in cache:
+        f, by_output = curves.get(p.axis, (None, {}))
+        if p.output not in by_output:
             run = runs[p.axis]
-            cache[key] = transmissibility(run[f"seat.a_{p.axis}"], run[p.output], fs)[:2]
-        f, h = cache[key]
-        out.append((p, float(np.interp(p.frequency_hz, f, np.abs(h)))))
+            f, by_output[p.output] = transmissibility(run[f"seat.a_{p.axis}"], run[p.output],
+                                                      fs)[:2]
+            curves[p.axis] = (f, by_output)
+    return frf_measures_from_curves(curves, points)
+
+
+def frf_measures_from_curves(curves: Mapping[str, tuple[np.ndarray, Mapping[str, np.ndarray]]],
+                             points: list[FrfPoint]) -> list[tuple[FrfPoint, float]]:
+    """:func:`frf_measures` from frequency responses: ``curves`` maps excitation axis ->
+    (f in Hz, {output: complex response per unit ``seat.a_<axis>`` at f}); the gain is
+    interpolated linearly in f (non-finite bins, e.g. f = 0 of a linear model, left out)."""
+    out = []
+    for p in points:
+        f, by_output = curves[p.axis]
+        mag = np.abs(np.asarray(by_output[p.output]))
+        ok = np.isfinite(mag)
+        out.append((p, float(np.interp(p.frequency_hz, np.asarray(f)[ok], mag[ok]))))
     return out

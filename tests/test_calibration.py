@@ -3,12 +3,17 @@
 from __future__ import annotations
 
 import json
+import logging
 from importlib import resources
 
+import numpy as np
 import pytest
 
-from seatmodel.calibration import (BODY_PARAMETERS, Problem, apply_parameters, calibrate,
-                                   parameter_bounds, shipped_body_parameters, VERTICAL_BOUNDS)
+from seatmodel.analysis import transmissibility
+from seatmodel.calibration import (BODY_PARAMETERS, Problem, _lab, _simulator, apply_parameters,
+                                   calibrate, choose_methods, evaluate, install_result,
+                                   lab_frequencies, parameter_bounds, shipped_body_parameters,
+                                   VERTICAL_BOUNDS)
 from seatmodel.control import model_tuning
 
 
@@ -67,3 +72,109 @@ def test_short_calibration_is_reproducible_and_resumable(tmp_path):
     assert hist[1]["best_objective"] <= hist[0]["best_objective"] + 1e-12
     saved = json.loads((tmp_path / "a" / "result.json").read_text())
     assert saved["tuning"]["cushion_pan"][0] == pytest.approx(c["parameters"]["cushion_pan_k"])
+
+
+# -- the linear evaluation path -------------------------------------------------------------
+
+OFF_CENTRE = {"cushion_pan_k": 60e3, "cushion_pan_zeta": 0.2, "cushion_backrest_k": 15e3,
+              "cushion_backrest_zeta": 0.5, "spine_k": 120e3, "spine_zeta": 0.15,
+              "viscera_k": 8e3, "viscera_zeta": 0.3}
+"""A candidate far from the starting parameters (soft cushion and spine, resonance near 4 Hz)."""
+
+
+def test_linear_path_reads_the_random_paths_frequency_bins():
+    problem = Problem("MB_shear", duration_s=30.0)
+    run = _lab(problem, problem.tuning(), "z", sim=_simulator(problem, problem.tuning()))
+    f, _, _ = transmissibility(run["seat.a_z"], run["head.a_z"], 1000.0)
+    assert np.array_equal(lab_frequencies(30.0), f)
+
+
+@pytest.mark.parametrize("values", [{}, OFF_CENTRE], ids=["start", "off_centre"])
+def test_linear_measures_agree_with_the_random_measures(values):
+    """MB_shear, 30 s bins (the calibration's): the same measures from the linear model as
+    from the H1 estimate. Stated tolerances: resonances within one bin (1/15 Hz: a flat peak's
+    grid maximum may move by one), gains and the 0.5 Hz mass within 1 % (the H1 estimate's own
+    bias near resonance is up to 0.6 % here, docs/linear_model.md), the low-frequency
+    transmissibility within 0.002 (its deviation from 1 is 0.008-0.015); the at-rest check is
+    the same zero-input run in both."""
+    problem = Problem("MB_shear", duration_s=30.0)
+    rnd = evaluate(problem, values, {"z": "random"})
+    lin = evaluate(problem, values, {"z": "linear"})
+    assert rnd["methods"] == {"z": "random"} and lin["methods"] == {"z": "linear"}
+    r, m = rnd["measures"], lin["measures"]
+    assert r.keys() == m.keys()
+    bin_hz = 1.0 / 15.0
+    for name in ("vz_apparent_mass_resonance", "vz_stht_resonance"):
+        assert abs(m[name] - r[name]) <= bin_hz + 1e-9, (name, m[name], r[name])
+    for name in ("vz_apparent_mass_peak", "vz_stht_peak", "apparent_mass_0p5hz_kg"):
+        assert m[name] == pytest.approx(r[name], rel=0.01), name
+    assert abs(m["vz_low_freq_transmissibility"] - r["vz_low_freq_transmissibility"]) < 0.002
+    assert m["at_rest_max_acc"] == r["at_rest_max_acc"]
+    # the targets met are the same
+    assert {k for k, d in lin["distances"].items() if d == 0} == \
+        {k for k, d in rnd["distances"].items() if d == 0}
+
+
+def test_random_path_is_unchanged_by_sharing_one_settling():
+    """evaluate's random path (one Simulator for the run and the at-rest check) gives the
+    numbers of separate simulate calls, as before."""
+    from seatmodel.calibration import at_rest_acceleration
+    from seatmodel.targets import vertical_measures
+
+    problem = Problem("MB_shear", duration_s=6.0)
+    tuning = problem.tuning(OFF_CENTRE)
+    got = evaluate(problem, OFF_CENTRE)
+    assert got["methods"] == {"z": "random"}
+    want = vertical_measures(_lab(problem, tuning, "z"))
+    assert got["measures"] == dict(want, at_rest_max_acc=at_rest_acceleration(problem, tuning))
+
+
+def test_mb_shear_vertical_uses_the_linear_model_by_a_measured_check():
+    (choice,) = choose_methods(Problem("MB_shear")).values()
+    assert choice.axis == "z" and choice.method == "linear"
+    assert [a.output for a in choice.agreement] == ["seat.F_z", "pelvis.a_z", "trunk.a_z",
+                                                    "head.a_z"]
+    for a in choice.agreement:  # the criterion of issue 14, as measured
+        assert a.magnitude_error_pct < 5.0 and a.phase_error_deg < 10.0, a
+        assert a.n_bins >= 0.8 * a.n_band, a
+    assert "linear model within" in choice.reason
+    forced = choose_methods(Problem("MB_shear", method="random"))
+    assert forced["z"].method == "random" and forced["z"].agreement == ()
+    with pytest.raises(ValueError, match="method must be one of"):
+        Problem("MB_shear", method="linear")
+
+
+@pytest.mark.slow
+def test_a_configuration_that_fails_the_check_falls_back_to_random():
+    """MB_friction at 2 m/s2 is in stick-slip (docs/linear_model.md): the check fails, and
+    every candidate is evaluated by random runs."""
+    problem = Problem("MB_friction", duration_s=6.0, rms=2.0)
+    choices = choose_methods(problem)
+    assert choices["z"].method == "random"
+    assert "outside 5 % / 10 deg" in choices["z"].reason
+    assert max(a.magnitude_error_pct for a in choices["z"].agreement) > 5.0
+    got = evaluate(problem, {}, choices)
+    assert got["methods"] == {"z": "random"}
+    assert got["measures"] == evaluate(problem, {}, None)["measures"]
+
+
+@pytest.mark.slow
+def test_calibration_says_which_method_it_uses(tmp_path, caplog):
+    problem = Problem("MB_shear", duration_s=6.0)
+    with caplog.at_level(logging.INFO, logger="seatmodel.calibration"):
+        report = calibrate(problem, tmp_path / "run", maxiter=1, popsize=1, seed=3,
+                           progress=False, resume=False, workers=2)
+    assert any("axis z: linear method" in r.getMessage() for r in caplog.records)
+    assert report["method"]["z"]["method"] == "linear"
+    saved = json.loads((tmp_path / "run" / "result.json").read_text())
+    assert saved["method"]["z"]["method"] == "linear"
+    assert len(saved["method"]["z"]["agreement"]) == 4
+    # the result checked again: agreement, and the random method's measures of it
+    check = saved["final_check"]
+    assert check["agrees"] is True and check["agreement"]["z"]["method"] == "linear"
+    assert set(check["measures_random"]) == set(saved["measures"])
+    # the installed file's calibration record says it too
+    path = install_result(report, tmp_path / "installed")
+    record = json.loads(path.read_text())["calibration"]
+    assert record["method"]["z"]["method"] == "linear" and record["final_check"]["agrees"]
+    assert "method z: linear" in json.loads(path.read_text())["source"]
