@@ -230,8 +230,13 @@ class InstancePool:
     Parameters
     ----------
     directory : path, optional
-        Where the FMUs are extracted (a new folder per FMU); default: the system's
-        temporary folder.
+        An existing folder where the FMUs are extracted (a new folder per FMU in it);
+        default: the system's temporary folder.
+
+    Raises
+    ------
+    ValueError
+        ``directory`` is not an existing folder.
 
     Attributes
     ----------
@@ -249,6 +254,9 @@ class InstancePool:
 
     def __init__(self, directory: str | os.PathLike | None = None) -> None:
         self.directory = os.fspath(directory) if directory is not None else None
+        if self.directory is not None and not os.path.isdir(self.directory):
+            raise ValueError(f"InstancePool: directory {self.directory!r} is not an existing "
+                             "folder")
         self.counts = {"extractions": 0, "instantiations": 0, "resets": 0, "freed": 0}
         self._lock = threading.Lock()
         self._digests: dict[tuple, str] = {}

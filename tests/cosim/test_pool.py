@@ -103,8 +103,10 @@ def test_pool_keys_fmus_by_content_and_cleans_up(occupant, tmp_path, fresh_b):
     copy = tmp_path / "elsewhere" / "Renamed.fmu"
     copy.parent.mkdir()
     shutil.copy(occupant, copy)
-    pool = InstancePool(tmp_path / "extract")
+    with pytest.raises(ValueError, match="not an existing folder"):
+        InstancePool(tmp_path / "extract")
     (tmp_path / "extract").mkdir()
+    pool = InstancePool(tmp_path / "extract")
     assert pool.describe(copy)[0] == pool.describe(occupant)[0]
     run_lab_fmu(occupant, CASE_B, pool=pool)
     assert _same_bits(run_lab_fmu(copy, CASE_B, pool=pool), fresh_b)  # the same instance
