@@ -58,8 +58,9 @@ directory. Workers need seatmodel installed, no shared file system and no path o
 Each worker loads the FMUs once and reuses them across cases: the plugin holds a
 :class:`seatmodel.cosim.harness.InstancePool`, so the worker reads each model description
 and extracts each FMU once, and keeps its instances (one SeatedHuman, and for rides one
-VehicleRide) from case to case: ``fmi2Reset``, the case's parameters,
-``fmi2SetupExperiment``, ``fmi2EnterInitializationMode`` / ``fmi2ExitInitializationMode``.
+VehicleRide) from case to case: ``fmi2Reset``, then as for a new instance
+``fmi2SetupExperiment``, ``fmi2EnterInitializationMode``, the case's parameters,
+``fmi2ExitInitializationMode``.
 SeatedHuman also keeps its compiled model when the next case has the same occupant
 parameters (a reset to the settled state; no compiling and settling again). After a failed
 case (an error status, an unstable step) its instances are freed and the next case
