@@ -38,8 +38,9 @@ Conventions
   once (keyed by the SHA-256 of its file) and its instances alive between runs. A
   CoSimulation given a pool takes a kept instance of the same FMU and instance name
   (else instantiates one), brings it back to its start values with ``fmi2Reset``, then
-  sets up the experiment exactly as a new instance (``fmi2SetupExperiment``, parameters,
-  ``fmi2EnterInitializationMode`` / ``fmi2ExitInitializationMode``). On close an instance
+  sets up the experiment exactly as a new instance (``fmi2SetupExperiment``,
+  ``fmi2EnterInitializationMode``, parameters and start inputs,
+  ``fmi2ExitInitializationMode``). On close an instance
   goes back to the pool (after ``fmi2Terminate``) only when the run finished without an
   error; after any failure it is freed, and the next run instantiates a new one. This is
   sound for FMUs whose ``fmi2Reset`` restores the state of a new instance (SeatedHuman:
