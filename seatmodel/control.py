@@ -154,31 +154,44 @@ def _starting_values(posture: str) -> PosturalControl:
 
 @dataclass(frozen=True)
 class ModelTuning:
-    """Everything calibration adjusts: postural control plus seat and foam compliance.
+    """Everything calibration adjusts: the occupant (postural control, spine, viscera) and the
+    seat (pan cushion, backrest foam), shared by all three contact models.
 
-    ``cushion_pan`` and ``cushion_backrest`` are the total normal stiffness (N/m) and damping
-    (N.s/m) of the compliant cushion plates of each seat part; ``foam_young_modulus_pa``
-    (Pa) is the FE backrest foam's modulus. ``source`` says where the numbers come from.
+    ``cushion_pan`` is the total normal stiffness (N/m) and damping (N.s/m) of the pan's
+    compliant cushion plates; ``foam_young_modulus_pa`` (Pa) is the backrest foam's modulus.
+    The MB backrest cushion follows from that foam by a virtual indentation test
+    (:func:`seatmodel.seat.indentation.backrest_cushion`) unless ``cushion_backrest`` (N/m,
+    N.s/m) overrides it. ``source`` says where the numbers come from.
     """
 
     control: PosturalControl
     cushion_pan: tuple[float, float] = (45e3, 1100.0)
-    cushion_backrest: tuple[float, float] = (24e3, 500.0)
+    cushion_backrest: tuple[float, float] | None = None
     foam_young_modulus_pa: float = 100e3
     source: str = "starting values (seatmodel/control.py)"
 
     def to_dict(self) -> dict:
         return {"postural_control": self.control.to_dict(), "cushion_pan": list(self.cushion_pan),
-                "cushion_backrest": list(self.cushion_backrest),
+                "cushion_backrest": (None if self.cushion_backrest is None
+                                     else list(self.cushion_backrest)),
                 "foam_young_modulus_pa": self.foam_young_modulus_pa, "source": self.source}
 
     @classmethod
     def from_dict(cls, data: Mapping) -> "ModelTuning":
+        back = data.get("cushion_backrest")
         return cls(control=PosturalControl.from_dict(data["postural_control"]),
                    cushion_pan=tuple(data["cushion_pan"]),
-                   cushion_backrest=tuple(data["cushion_backrest"]),
+                   cushion_backrest=None if back is None else tuple(back),
                    foam_young_modulus_pa=float(data["foam_young_modulus_pa"]),
                    source=data.get("source", "calibrated"))
+
+    def backrest_cushion(self, posture: str, backrest_support: str) -> tuple[float, float]:
+        """MB backrest cushion (N/m, N.s/m): the override, or the foam's equivalent."""
+        if self.cushion_backrest is not None:
+            return self.cushion_backrest
+        from .seat.indentation import backrest_cushion
+
+        return backrest_cushion(posture, backrest_support, self.foam_young_modulus_pa)
 
 
 #: Mass shares (of body mass) carried by each damped element, to turn ratios into N.s/m.
@@ -219,38 +232,55 @@ def apply_parameters(base: ModelTuning, values: Mapping[str, float],
 
 
 
-def calibrated_file_names(contact_model: str, posture: str, backrest_support: str) -> list[str]:
-    """Calibrated files searched, most specific first."""
-    return [f"{contact_model}_{posture}_{backrest_support}.json", f"{contact_model}.json"]
+#: The one file of calibrated occupant and seat parameters, shared by every contact model.
+CALIBRATED_FILE = "occupant_seat.json"
+#: Environment variable naming a folder of calibrated parameters that takes precedence.
+CALIBRATED_DIR_ENV = "SEATMODEL_CALIBRATED_DIR"
+
+
+def user_calibrated_dir() -> Path:
+    """Folder that ``seatmodel calibrate --install`` writes and :func:`model_tuning` reads
+    first: ``$SEATMODEL_CALIBRATED_DIR``, else ``$XDG_DATA_HOME/seatmodel/calibrated``
+    (``~/.local/share/seatmodel/calibrated``; ``%APPDATA%\\seatmodel\\calibrated`` on
+    Windows)."""
+    import os
+
+    if os.environ.get(CALIBRATED_DIR_ENV):
+        return Path(os.environ[CALIBRATED_DIR_ENV])
+    if os.name == "nt" and os.environ.get("APPDATA"):
+        return Path(os.environ["APPDATA"]) / "seatmodel" / "calibrated"
+    base = os.environ.get("XDG_DATA_HOME") or Path.home() / ".local" / "share"
+    return Path(base) / "seatmodel" / "calibrated"
+
+
+def calibrated_file(data_dir: str | Path | None = None):
+    """The calibrated file :func:`model_tuning` reads: ``data_dir``'s if given, else the
+    user folder's (:func:`user_calibrated_dir`) if it exists, else the package's."""
+    if data_dir is not None:
+        return Path(data_dir) / CALIBRATED_FILE
+    user = user_calibrated_dir() / CALIBRATED_FILE
+    if user.is_file():
+        return user
+    return resources.files("seatmodel").joinpath("data", "calibrated", CALIBRATED_FILE)
 
 
 def model_tuning(posture: str, contact_model: str, backrest_support: str,
                  data_dir: str | Path | None = None) -> ModelTuning:
     """The shipped tuning of a configuration.
 
-    Files in ``seatmodel/data/calibrated/`` (written by ``seatmodel calibrate --install``):
-    ``<model>_<posture>_<support>.json`` holds a complete tuning for one configuration;
-    ``<model>.json`` holds calibrated body and seat compliance parameters (cushions, spine,
-    viscera, foam: physical properties that do not change with posture), applied on top of
-    each posture's own postural-control values. Without a file: the starting values.
-    ``data_dir`` reads them from another copy of that folder (the FMU's own resources).
-    Raises ``FileNotFoundError`` when the folder itself is missing (never silently the
-    uncalibrated model).
+    One occupant on one seat: the calibrated body and seat parameters (cushion, spine,
+    viscera, foam) of :data:`CALIBRATED_FILE` (see :func:`calibrated_file`) apply to every
+    contact model, on top of each posture's postural-control values; ``contact_model``
+    and ``backrest_support`` select nothing here (the backrest height enters through the
+    seat's indentation table). Raises ``FileNotFoundError`` when the file is missing (never
+    silently the uncalibrated model).
     """
-    folder = (Path(data_dir) if data_dir is not None
-              else resources.files("seatmodel").joinpath("data", "calibrated"))
-    if not folder.is_dir():
-        raise FileNotFoundError(f"the calibrated parameter folder {folder} does not exist "
-                                "(was the seatmodel package or FMU directory deleted?)")
+    path = calibrated_file(data_dir)
+    try:
+        data = json.loads(path.read_text())
+    except (FileNotFoundError, OSError) as exc:
+        raise FileNotFoundError(f"the calibrated parameter file {path} cannot be read "
+                                f"({exc}); was the seatmodel package deleted?") from None
     base = ModelTuning(control=_starting_values(posture))
-    for name in calibrated_file_names(contact_model, posture, backrest_support):
-        try:
-            data = json.loads(folder.joinpath(name).read_text())
-        except (FileNotFoundError, OSError):
-            continue
-        if "postural_control" in data:
-            tuning = ModelTuning.from_dict(data)
-            return replace(tuning, source=f"{tuning.source} ({name})")
-        tuning = apply_parameters(base, data["parameters"])
-        return replace(tuning, source=f"{data.get('source', 'calibrated')} ({name})")
-    return base
+    tuning = apply_parameters(base, data["parameters"])
+    return replace(tuning, source=f"{data.get('source', 'calibrated')} ({path.name})")

@@ -378,7 +378,8 @@ def build_scene(config: ModelConfig, tuning: ModelTuning | None = None) -> Scene
         el = ET.SubElement(parent, "body", name=plate.name, pos=_fmt(plate.centre),
                            quat=_fmt(_quat(plate.rot)), gravcomp="1")
         if not config.rigid:
-            k, c = tuning.cushion_pan if plate.part == "pan" else tuning.cushion_backrest
+            k, c = (tuning.cushion_pan if plate.part == "pan"
+                    else tuning.backrest_cushion(config.posture, config.backrest_support))
             ET.SubElement(el, "joint", name=f"{plate.name}_tz", type="slide", axis="0 0 1",
                           stiffness=f"{k * plate.share:.9g}", damping=f"{c * plate.share:.9g}")
         ET.SubElement(el, "inertial", pos="0 0 0", mass=f"{PLATE_MASS_KG:g}",
@@ -496,14 +497,23 @@ def build_scene(config: ModelConfig, tuning: ModelTuning | None = None) -> Scene
         gear[k] = BASE_MASS_KG if k < 3 else BASE_INERTIA_KG_M2
         ET.SubElement(actuator, "motor", name=f"drive_{axis}", site="seat_ref", gear=_fmt(gear))
     restraint_specs = []
-    if cm in ("MB_shear", "FE") and not rigid:
+    if cm == "MB_shear" and not rigid:
         for point, part in RESTRAINT_POINTS:
-            if fe and part == "backrest":
-                continue
             axes = pan_axes if part == "pan" else back_axes
             for ax_name, axis in axes.items():
                 restraint_specs.append((point, part, ax_name, axis, config.restraint_stiffness_n_per_m,
                                         config.restraint_damping_n_s_per_m))
+    elif fe and not rigid:
+        # the pan is the same seat as in the MB models: its cushion's shear, from the pan's
+        # normal stiffness and damping and the foam's shear-to-normal ratio, shared among the
+        # pan points as the pan's load is (contact.friction and restraint.* play no part)
+        from .seat.indentation import PAN_SHEAR_SHARES, pan_shear
+
+        shear = pan_shear(config.posture, config.backrest_support, tuning.cushion_pan)
+        for point, share in PAN_SHEAR_SHARES:
+            for ax_name, axis in pan_axes.items():
+                k, c = shear[ax_name]
+                restraint_specs.append((point, "pan", ax_name, axis, k * share, c * share))
     elif cm == "MB_friction" and not rigid:
         for point in ("thigh_l", "thigh_r", "pelvis"):
             restraint_specs.append((point, "pan", "y", np.array([0.0, 1.0, 0.0]),
