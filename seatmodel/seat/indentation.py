@@ -14,7 +14,8 @@ same contact patch and load. The test:
   stiffness ``k_n = 2 dF / (delta(F0 + dF) - delta(F0 - dF))`` about the preload ``F0``, the
   static normal load of the back on the backrest; lateral and upward shear stiffness the
   same way with a tangential force ``+-dF_t`` at preload ``F0`` (friction 1.2 holds the
-  indenter to the foam surface, so the foam shears).
+  indenter to the foam surface, so the foam shears; the soft friction contact creeps slowly
+  under the tangential load, and the creep is extrapolated out of the displacement).
 
 The foam is linear elastic (Saint Venant-Kirchhoff) and the indentation small, so every
 stiffness is proportional to Young's modulus: the test returns stiffness per Pa.
@@ -35,10 +36,15 @@ from .foam import FoamParams, add_foam_backrest
 
 #: Settling time (s) of each load step of the test.
 LOAD_STEP_S = 1.5
+#: Duration (s) of a tangential load step (see ``shear`` in :func:`indentation_test`).
+SHEAR_STEP_S = 0.4
 #: Relative load step for the stiffness about the preload (-).
 LOAD_FRACTION = 0.2
 #: Slide damping of the indenter (N.s/m): brings it to rest; no force once at rest.
 INDENTER_DAMPING_N_S_PER_M = 3000.0
+#: Tangential slide damping (N.s/m): near critical on the foam's shear stiffness, so that a
+#: tangential step settles in a few tens of milliseconds, before creep builds up.
+SHEAR_DAMPING_N_S_PER_M = 300.0
 INDENTER_MASS_KG = 5.0
 
 
@@ -85,9 +91,11 @@ def indentation_scene(shapes, foam: FoamParams, *, timestep_s: float = 0.001) ->
                           quat=_fmt(_quat(r_back)))
     add_foam_backrest(frame, foam, contype=2, conaffinity=2, solref=FOAM_SOLREF)
     ind = ET.SubElement(world, "body", name="indenter", pos="0 0 0")
-    for name, axis in (("indent_n", normal), ("indent_y", (0.0, 1.0, 0.0)), ("indent_u", up)):
+    for name, axis, damping in (("indent_n", normal, INDENTER_DAMPING_N_S_PER_M),
+                                ("indent_y", (0.0, 1.0, 0.0), SHEAR_DAMPING_N_S_PER_M),
+                                ("indent_u", up, SHEAR_DAMPING_N_S_PER_M)):
         ET.SubElement(ind, "joint", name=name, type="slide", axis=_fmt(axis),
-                      damping=f"{INDENTER_DAMPING_N_S_PER_M:g}")
+                      damping=f"{damping:g}")
     ET.SubElement(ind, "inertial", pos="0 0 0", mass=f"{INDENTER_MASS_KG:g}",
                   diaginertia="0.1 0.1 0.1")
     for c in shapes:
@@ -114,13 +122,22 @@ def back_shapes(posture: str, support: str):
     return [c for c in layout.contacts if c.name in fit.supported]
 
 
-def _rest(model, data, steps: int) -> None:
+#: Largest indenter speed (m/s) at the end of a load step for the test to count as static.
+REST_SPEED_M_S = 1e-4
+
+
+def _rest(model, data, steps: int, thickness_m: float, dofs: list[int], qpos_n: int) -> None:
     import mujoco
 
     for _ in range(steps):
         mujoco.mj_step(model, data)
-    if not np.all(np.isfinite(data.qpos)):
-        raise RuntimeError("the indentation test went unstable")
+    speed = float(abs(data.qvel[dofs[0]]))  # tangential dofs creep (see shear)
+    depth = float(-data.qpos[qpos_n])
+    if not (np.all(np.isfinite(data.qpos)) and speed < REST_SPEED_M_S
+            and 0.0 < depth < thickness_m):
+        raise RuntimeError(f"the indentation test did not come to rest (speed {speed:.3g} m/s, "
+                           f"depth {depth:.4g} m): the foam is unstable at this modulus, "
+                           "damping and time step, or the load is out of range")
 
 
 def indentation_test(posture: str, support: str, preload_n: float,
@@ -136,28 +153,51 @@ def indentation_test(posture: str, support: str, preload_n: float,
     model = mujoco.MjModel.from_xml_string(indentation_scene(shapes, foam))
     data = mujoco.MjData(model)
     n_steps = int(round(LOAD_STEP_S / model.opt.timestep))
-    jn, jy, ju = (model.joint(n).dofadr[0] for n in ("indent_n", "indent_y", "indent_u"))
+    joints = [model.joint(n) for n in ("indent_n", "indent_y", "indent_u")]
+    jn, jy, ju = (int(j.dofadr[0]) for j in joints)
+    qadr = [int(j.qposadr[0]) for j in joints]
 
-    def settle(normal_n: float, lateral_n: float = 0.0, up_n: float = 0.0) -> np.ndarray:
+    def load(normal_n: float, lateral_n: float = 0.0, up_n: float = 0.0) -> None:
         data.qfrc_applied[:] = 0.0
         data.qfrc_applied[jn] = -normal_n  # into the foam
         data.qfrc_applied[jy] = lateral_n
         data.qfrc_applied[ju] = up_n
-        _rest(model, data, n_steps)
-        return data.qpos[[jn, jy, ju]].copy()
+
+    def settle(normal_n: float) -> np.ndarray:
+        load(normal_n)
+        _rest(model, data, n_steps, foam.thickness_m, [jn, jy, ju], qadr[0])
+        return data.qpos[qadr].copy()
+
+    def shear(k: int, force_n: float) -> float:
+        """Elastic tangential displacement (m) of dof ``k`` under ``force_n``: the friction
+        contact creeps at a nearly constant speed under a tangential load, so the
+        displacement is extrapolated back to the load change from two later samples."""
+        q0 = float(data.qpos[qadr[k]])
+        load(preload_n, *((force_n, 0.0) if k == 1 else (0.0, force_n)))
+        samples = []
+        for steps in (n_shear // 2, n_shear - n_shear // 2):
+            for _ in range(steps):
+                mujoco.mj_step(model, data)
+            samples.append(float(data.qpos[qadr[k]]) - q0)
+        t1, t2 = (n_shear // 2) * model.opt.timestep, n_shear * model.opt.timestep
+        creep = (samples[1] - samples[0]) / (t2 - t1)
+        if not np.all(np.isfinite(data.qpos)):
+            raise RuntimeError("the indentation test went unstable in shear")
+        return samples[1] - creep * t2
 
     d_f = LOAD_FRACTION * preload_n
     at = settle(preload_n)
     lo, hi = settle(preload_n - d_f), settle(preload_n + d_f)
     k_n = 2.0 * d_f / float(lo[0] - hi[0])
-    settle(preload_n)
-    ky = []
-    kt = []
-    for sign in (1.0, -1.0):
-        ky.append(settle(preload_n, lateral_n=sign * d_f)[1])
-        kt.append(settle(preload_n, up_n=sign * d_f)[2])
-    k_y = 2.0 * d_f / float(ky[0] - ky[1])
-    k_u = 2.0 * d_f / float(kt[0] - kt[1])
+    n_shear = int(round(SHEAR_STEP_S / model.opt.timestep))
+    k_t = []
+    for k in (1, 2):
+        settle(preload_n)
+        plus = shear(k, d_f)
+        settle(preload_n)
+        minus = shear(k, -d_f)
+        k_t.append(2.0 * d_f / (plus - minus))
+    k_y, k_u = k_t
     e = foam.young_modulus_pa
     return Indentation(preload_n, float(-at[0]), k_n / e, k_y / e, k_u / e, e,
                        tuple(c.name for c in shapes))

@@ -1,0 +1,170 @@
+"""``MB_shear`` as a reduced model of ``FE``: its point restraints identified from the foam.
+
+The seed paper concludes that the multibody backrest with shear restraints gives outcomes
+comparable to the FE foam backrest. Here that conclusion is a method: the restraint stiffness
+and damping of ``MB_shear`` (the FMU parameters ``restraint.stiffness`` and
+``restraint.damping``) are those that bring its fore-aft and lateral transmissibility closest
+to ``FE``'s, with the same occupant and the same seat.
+
+- Reference: ``FE`` driven by the reference experiments' signal (random 0.1-12 Hz,
+  0.3 m/s2 rms, 60 s) in x and in y, H1 estimates (:func:`seatmodel.analysis.transmissibility`)
+  of the fitted outputs. ``FE``'s contacts change state at this amplitude in lateral
+  excitation, so its small-signal linear model is not the reference.
+- Candidate: ``MB_shear``'s linear model (:func:`seatmodel.linearize`), which agrees with its
+  random-input estimate (``tests/test_linear.py``), evaluated at the same frequencies.
+- Outputs: pelvis, trunk and head translation in the excitation axis and rotation about the
+  perpendicular horizontal axis (pitch in x, roll in y), 0.5-8 Hz, bins where ``FE``'s
+  coherence exceeds :data:`MIN_COHERENCE`.
+- Misfit: mean squared log ratio of the magnitudes over bins, averaged over outputs; searched
+  over log stiffness and log damping within :data:`STIFFNESS_BOUNDS_N_PER_M` and
+  :data:`DAMPING_BOUNDS_N_S_PER_M` (Nelder-Mead from the contract's starting values).
+- Report per output: mean relative difference of ``|H|`` over the band, the paper's measure.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Callable, Mapping
+
+import numpy as np
+
+#: Fitted outputs per excitation axis: (translation, rotation) names.
+FIT_OUTPUTS: dict[str, tuple[str, ...]] = {
+    "x": ("pelvis.a_x", "trunk.a_x", "head.a_x", "pelvis.alpha_y", "trunk.alpha_y",
+          "head.alpha_y"),
+    "y": ("pelvis.a_y", "trunk.a_y", "head.a_y", "pelvis.alpha_x", "trunk.alpha_x",
+          "head.alpha_x"),
+}
+FIT_BAND_HZ = (0.5, 8.0)
+MIN_COHERENCE = 0.9
+STIFFNESS_BOUNDS_N_PER_M = (500.0, 2e5)
+DAMPING_BOUNDS_N_S_PER_M = (10.0, 1e4)
+REFERENCE_DURATION_S = 60.0
+REFERENCE_RMS = 0.3
+
+
+@dataclass(frozen=True)
+class Reference:
+    """``FE``'s estimated transmissibility: frequencies ``f`` (Hz), ``h`` output -> complex
+    array, ``coherence`` output -> array, per axis in ``by_axis``."""
+
+    by_axis: Mapping[str, tuple[np.ndarray, dict, dict]]
+
+
+@dataclass
+class RestraintFit:
+    """Result: restraint stiffness (N/m) and damping (N.s/m), the misfit, and per (axis,
+    output) the mean relative difference of ``|H|`` of ``MB_shear`` against ``FE`` before
+    (contract starting values) and after."""
+
+    stiffness_n_per_m: float
+    damping_n_s_per_m: float
+    misfit: float
+    start: tuple[float, float]
+    error_before: dict[str, float] = field(default_factory=dict)
+    error_after: dict[str, float] = field(default_factory=dict)
+    evaluations: int = 0
+    wall_s: float = 0.0
+
+
+def fe_reference(parameters: Mapping[str, object] | None = None, *,
+                 duration_s: float = REFERENCE_DURATION_S, rms: float = REFERENCE_RMS,
+                 seed: int = 0) -> Reference:
+    """Run ``FE`` in x and y on the reference signal; H1 transmissibility per fitted output."""
+    from .analysis import transmissibility
+    from .excitation import lab_input, random_noise
+    from .simulator import simulate
+    from .studies import LAB_FS_HZ
+
+    params = {k: v for k, v in dict(parameters or {}).items() if k != "contact_model"}
+    by_axis = {}
+    for axis, outputs in FIT_OUTPUTS.items():
+        n = int(round(duration_s * LAB_FS_HZ))
+        t = np.arange(n + 1) / LAB_FS_HZ
+        acc = lab_input(random_noise(duration_s + 1.0 / LAB_FS_HZ, LAB_FS_HZ, rms=rms,
+                                     seed=seed)[: n + 1], axis)
+        res = simulate(t, acc, "FE", params)
+        x = res[f"seat.a_{axis}"]
+        h, coh = {}, {}
+        f = None
+        for name in outputs:
+            f, h[name], coh[name] = transmissibility(x, res[name], LAB_FS_HZ)
+        by_axis[axis] = (f, h, coh)
+    return Reference(by_axis)
+
+
+def _band(f: np.ndarray) -> np.ndarray:
+    return (f >= FIT_BAND_HZ[0]) & (f <= FIT_BAND_HZ[1])
+
+
+def relative_errors(reference: Reference, model) -> dict[str, float]:
+    """Mean relative difference of ``|H|`` of the linear ``model`` against ``reference`` per
+    ``"<axis>:<output>"`` over the band, on bins of sufficient coherence."""
+    out = {}
+    for axis, (f, h, coh) in reference.by_axis.items():
+        band = _band(f)
+        for name, h_ref in h.items():
+            use = band & (coh[name] > MIN_COHERENCE)
+            h_mod = model.transmissibility(f[use], name, f"seat.a_{axis}")
+            out[f"{axis}:{name}"] = float(np.mean(np.abs(np.abs(h_mod) - np.abs(h_ref[use]))
+                                                  / np.abs(h_ref[use])))
+    return out
+
+
+def misfit(reference: Reference, model) -> float:
+    """Mean over outputs of the mean squared log ratio of ``|H|`` (model / reference)."""
+    terms = []
+    for axis, (f, h, coh) in reference.by_axis.items():
+        band = _band(f)
+        for name, h_ref in h.items():
+            use = band & (coh[name] > MIN_COHERENCE)
+            h_mod = model.transmissibility(f[use], name, f"seat.a_{axis}")
+            terms.append(float(np.mean(np.log(np.abs(h_mod) / np.abs(h_ref[use])) ** 2)))
+    return float(np.mean(terms))
+
+
+def fit_restraints(reference: Reference, parameters: Mapping[str, object] | None = None, *,
+                   start: tuple[float, float] | None = None, max_evaluations: int = 60,
+                   log: Callable[[str], None] = print) -> RestraintFit:
+    """Identify ``MB_shear``'s restraint stiffness and damping from ``reference``."""
+    from scipy.optimize import minimize
+
+    from .interface import PARAMETER_BY_NAME
+    from .linear import linearize
+
+    if start is None:
+        start = (float(PARAMETER_BY_NAME["restraint.stiffness"].start),
+                 float(PARAMETER_BY_NAME["restraint.damping"].start))
+    lo = np.log([STIFFNESS_BOUNDS_N_PER_M[0], DAMPING_BOUNDS_N_S_PER_M[0]])
+    hi = np.log([STIFFNESS_BOUNDS_N_PER_M[1], DAMPING_BOUNDS_N_S_PER_M[1]])
+    base = {k: v for k, v in dict(parameters or {}).items() if k != "contact_model"}
+    t0 = time.perf_counter()
+    count = 0
+
+    def model_at(z: np.ndarray):
+        k, c = np.exp(np.clip(z, lo, hi))
+        return linearize("MB_shear", {**base, "restraint.stiffness": float(k),
+                                      "restraint.damping": float(c)})
+
+    def objective(z: np.ndarray) -> float:
+        nonlocal count
+        count += 1
+        value = misfit(reference, model_at(z))
+        # outside the bounds: the clipped model's misfit plus a penalty that leads back in
+        value += float(np.sum(np.maximum(z - hi, 0.0) ** 2 + np.maximum(lo - z, 0.0) ** 2))
+        log(f"restraint fit {count}: k {math.exp(z[0]):.4g} N/m, c {math.exp(z[1]):.4g} "
+            f"N.s/m, misfit {value:.5f}")
+        return value
+
+    z0 = np.log(start)
+    before = relative_errors(reference, model_at(z0))
+    res = minimize(objective, z0, method="Nelder-Mead",
+                   options={"maxfev": max_evaluations, "xatol": 0.02, "fatol": 1e-5,
+                            "initial_simplex": [z0, z0 + [0.7, 0.0], z0 + [0.0, 0.7]]})
+    z = np.clip(res.x, lo, hi)
+    k, c = (float(v) for v in np.exp(z))
+    after = relative_errors(reference, model_at(z))
+    return RestraintFit(k, c, float(res.fun), start, before, after, count,
+                        time.perf_counter() - t0)
