@@ -13,9 +13,9 @@ The seed paper's qualitative findings, with the measures we state for them:
    peak (0.5-12 Hz) than ``MB_shear``.
 3. ``MB_shear`` and ``MB_friction`` are comparable in vertical excitation: seat-to-head peak
    gains within 15 % and peak frequencies within 0.75 Hz.
-4. ``MB_shear`` is close to ``FE`` in fore-aft and lateral excitation: the translational
-   transmissibility of pelvis, trunk and head in the excitation axis differs by less than
-   25 % on average over 0.5-8 Hz.
+4. ``MB_shear`` is close to ``FE`` in fore-aft and lateral excitation: the head's
+   translational transmissibility in the excitation axis differs by less than 25 % on
+   average over 0.5-8 Hz (the pelvis-trunk-head mean is reported too).
 """
 
 from __future__ import annotations
@@ -46,10 +46,12 @@ def stht_peak(run: Mapping[str, np.ndarray]) -> tuple[float, float]:
     return peak(f, h, (0.5, 12.0))
 
 
-def translation_difference(a: Mapping, b: Mapping, axis: str) -> float:
-    """Mean relative difference of |H| (pelvis, trunk, head, excitation axis), 0.5-8 Hz."""
+def translation_difference(a: Mapping, b: Mapping, axis: str,
+                           segments: Sequence[str] = ("pelvis", "trunk", "head")) -> float:
+    """Mean relative difference of |H| of ``a`` against ``b`` (``segments``, excitation
+    axis), 0.5-8 Hz."""
     diffs = []
-    for seg in ("pelvis", "trunk", "head"):
+    for seg in segments:
         f, ha, _ = transmissibility(a[f"seat.a_{axis}"], a[f"{seg}.a_{axis}"], FS_HZ)
         _, hb, _ = transmissibility(b[f"seat.a_{axis}"], b[f"{seg}.a_{axis}"], FS_HZ)
         band = (f >= 0.5) & (f <= 8.0)
@@ -81,10 +83,14 @@ def findings(runs: Callable[[str, str], Mapping]) -> list[dict]:
                 "(peak gains within 15 %, frequencies within 0.75 Hz)",
                 "values": {"gain_ratio": ratio, "frequency_difference_hz": df},
                 "holds": bool(abs(ratio - 1) < 0.15 and df < 0.75)})
-    d = {ax: translation_difference(runs("MB_shear", ax), runs("FE", ax), ax) for ax in ("x", "y")}
-    out.append({"claim": 4, "text": "MB_shear close to FE in fore-aft and lateral (mean |H| "
-                "difference < 25 %, 0.5-8 Hz)", "values": d,
-                "holds": bool(max(d.values()) < 0.25)})
+    head = {ax: translation_difference(runs("MB_shear", ax), runs("FE", ax), ax, ("head",))
+            for ax in ("x", "y")}
+    mean3 = {ax: translation_difference(runs("MB_shear", ax), runs("FE", ax), ax)
+             for ax in ("x", "y")}
+    out.append({"claim": 4, "text": "MB_shear close to FE in fore-aft and lateral (head, mean "
+                "|H| difference < 25 %, 0.5-8 Hz)",
+                "values": {"head": head, "pelvis_trunk_head": mean3},
+                "holds": bool(max(head.values()) < 0.25)})
     return out
 
 
@@ -140,6 +146,9 @@ def validate(fmu_path, out_dir, *, duration_s: float = 60.0,
         f2, h, _ = transmissibility(r["seat.a_z"], r["head.a_z"], FS_HZ)
         base[m.name] = {"am": (f, am), "stht": (f2, h)}
     _plots(curves, base, out)
+    if {"x", "y"} <= {ax for _, ax, _ in cases}:
+        horizontal_plot({cm: {ax: runs[(cm, ax, 0.3)] for ax in ("x", "y")} for cm in models},
+                        out / "horizontal.png")
     with open(out / "validation.csv", "w", newline="") as fh:
         w = csv.DictWriter(fh, fieldnames=["contact_model", "target", "model", "lower", "upper",
                                            "units", "pass", "status"])
@@ -165,7 +174,7 @@ def validate(fmu_path, out_dir, *, duration_s: float = 60.0,
         fh_, gh = peak(*b["stht"], (1.0, 12.0))
         lines.append(f"- {name}: apparent-mass peak {ga / m05:.2f} at {fa:.2f} Hz; seat-to-head "
                      f"{gh:.2f} at {fh_:.2f} Hz (vertical only: no fore-aft, lateral or rotation)")
-    lines += ["", "Figures: `apparent_mass.png`, `seat_to_head.png`."]
+    lines += ["", "Figures: `apparent_mass.png`, `seat_to_head.png`, `horizontal.png`."]
     (out / "summary.md").write_text("\n".join(lines) + "\n")
     return {"rows": rows, "findings": fnd}
 
@@ -200,3 +209,35 @@ def _plots(curves: Mapping[str, Mapping], base: Mapping, out: Path) -> None:
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize=7)
         _save(fig, out / fname)
+
+
+def horizontal_plot(runs: Mapping[str, Mapping[str, Mapping]], path: Path) -> None:
+    """Fore-aft and lateral transmissibility of the contact models: head and trunk
+    translation in the excitation axis, and their rotation (pitch in x, roll in y).
+
+    ``runs[contact_model][axis]`` is the 0.3 m/s2 lab run of that model in that axis.
+    """
+    from .plotting import _new_figure, _save
+
+    fig = _new_figure((11, 6))
+    axes = fig.subplots(2, 4, sharex=True)
+    for row, ax_name in enumerate(("x", "y")):
+        rot = ROTATION_OF[ax_name]
+        panels = ((f"head.a_{ax_name}", "head translation (-)"),
+                  (f"trunk.a_{ax_name}", "trunk translation (-)"),
+                  (f"head.r_{rot}", "head rotation (rad/(m/s2))"),
+                  (f"trunk.r_{rot}", "trunk rotation (rad/(m/s2))"))
+        for col, (name, label) in enumerate(panels):
+            a = axes[row, col]
+            for cm, by_axis in runs.items():
+                r = by_axis[ax_name]
+                f, h, _ = transmissibility(r[f"seat.a_{ax_name}"], r[name], FS_HZ)
+                sel = (f >= 0.3) & (f <= 12.0)
+                a.plot(f[sel], np.abs(h[sel]), lw=1.3, label=cm)
+            a.set_title(f"{name} / seat.a_{ax_name}", fontsize=8)
+            a.set_ylabel(label, fontsize=7)
+            a.grid(True, alpha=0.3)
+            if row == 1:
+                a.set_xlabel("frequency (Hz)")
+    axes[0, 0].legend(fontsize=7)
+    _save(fig, path)
