@@ -136,28 +136,28 @@ BODY_PARAMETERS = ("spine_k", "spine_zeta", "viscera_k", "viscera_zeta")
 
 def parameter_bounds(contact_model: str, frf: bool = False,
                      fixed: Sequence[str] = ()) -> tuple[Bound, ...]:
-    """The searched parameters of a contact model (``fixed`` ones left out)."""
-    bounds = list(VERTICAL_BOUNDS)
-    if contact_model == "FE":
-        bounds = [b for b in bounds if not b.name.startswith("cushion_backrest")] + [FOAM_BOUND]
+    """The searched parameters (``fixed`` ones left out). One seat for every contact model:
+    the backrest is the foam (its modulus searched), and the MB backrest cushion follows
+    from it (:func:`seatmodel.seat.indentation.backrest_cushion`), so it is not searched."""
+    bounds = [b for b in VERTICAL_BOUNDS if not b.name.startswith("cushion_backrest")]
+    bounds.append(FOAM_BOUND)
     if frf:
         bounds += list(POSTURAL_BOUNDS)
     return tuple(b for b in bounds if b.name not in fixed)
 
 
-def shipped_body_parameters(contact_model: str) -> tuple[tuple[str, float], ...]:
-    """The body parameters (:data:`BODY_PARAMETERS`) of a contact model's shipped
-    calibration, for ``Problem.fixed``: calibrate the seat of one contact model with the
-    human found with another (the seed paper fitted its EHM with ``MB_shear`` and kept it
-    for the other contact models)."""
-    from importlib import resources  # noqa: PLC0415
+def shipped_body_parameters(contact_model: str | None = None) -> tuple[tuple[str, float], ...]:
+    """The body parameters (:data:`BODY_PARAMETERS`) of the shipped calibration, for
+    ``Problem.fixed``: calibrate the seat alone with the shipped human. One occupant for all
+    contact models, so ``contact_model`` selects nothing (kept for callers)."""
+    from .control import calibrated_file  # noqa: PLC0415
 
-    path = resources.files("seatmodel").joinpath("data", "calibrated", f"{contact_model}.json")
+    path = calibrated_file()
     try:
         values = json.loads(path.read_text())["parameters"]
     except (FileNotFoundError, OSError, KeyError) as exc:
-        raise ValueError(f"no shipped calibration of {contact_model} to take the body "
-                         f"parameters from ({path})") from exc
+        raise ValueError(f"no shipped calibration to take the body parameters from "
+                         f"({path})") from exc
     return tuple((name, float(values[name])) for name in BODY_PARAMETERS)
 
 
@@ -178,12 +178,32 @@ class Problem:
     """How candidates are evaluated: one of :data:`METHODS`."""
     rms: float = 0.3
     """Excitation of the lab runs and of the agreement check (m/s2 rms)."""
+    joint: tuple[str, ...] = ()
+    """More contact models fitted with the same parameters (one occupant on one seat): the
+    objective is the mean of every member's (:meth:`members`)."""
 
     def __post_init__(self) -> None:
+        from .config import CONTACT_MODELS  # noqa: PLC0415
+
+        for cm in (self.contact_model, *self.joint):
+            if cm not in CONTACT_MODELS:
+                raise ValueError(f"unknown contact model {cm!r}; allowed: "
+                                 f"{', '.join(CONTACT_MODELS)}")
+        if len(set((self.contact_model, *self.joint))) != 1 + len(self.joint):
+            raise ValueError("a contact model appears twice in the joint calibration")
         if self.method not in METHODS:
             raise ValueError(f"method must be one of {', '.join(METHODS)}, got {self.method!r}")
         if not (math.isfinite(self.rms) and self.rms > 0):
             raise ValueError(f"rms must be a positive number of m/s2, got {self.rms!r}")
+
+    def members(self) -> list["Problem"]:
+        """The single-model problems of a joint calibration (just this one otherwise)."""
+        return [replace(self, contact_model=cm, joint=())
+                for cm in (self.contact_model, *self.joint)]
+
+    @property
+    def label(self) -> str:
+        return "+".join((self.contact_model, *self.joint))
 
     def parameters(self) -> dict[str, str]:
         """The FMU parameters of the configuration."""
@@ -438,10 +458,21 @@ def evaluate(problem: Problem, values: Mapping[str, float],
             "methods": used}
 
 
+def evaluate_members(problem: Problem, values: Mapping[str, float],
+                     methods: Mapping[str, Mapping[str, object]] | None = None) -> dict:
+    """:func:`evaluate` of every member of ``problem`` (``methods``: contact model -> axis ->
+    method); ``"objective"`` is their mean, ``"members"`` each member's result."""
+    methods = methods or {}
+    results = {m.contact_model: evaluate(m, values, methods.get(m.contact_model))
+               for m in problem.members()}
+    return {"objective": float(np.mean([r["objective"] for r in results.values()])),
+            "members": results}
+
+
 def _objective(unit_x: np.ndarray, problem: Problem,
-               methods: Mapping[str, str] | None = None) -> float:
+               methods: Mapping[str, Mapping[str, str]] | None = None) -> float:
     values = {b.name: b.from_unit(u) for b, u in zip(problem.bounds(), unit_x)}
-    return evaluate(problem, values, methods)["objective"]
+    return evaluate_members(problem, values, methods)["objective"]
 
 
 def _log(message: str, progress: bool, level: int = logging.INFO) -> None:
@@ -494,21 +525,25 @@ def calibrate(problem: Problem, out_dir: str | Path, *, maxiter: int = 12, popsi
             history = state["history"]
             done = len(history)
             if "method" in state:
-                choices = {ax: MethodChoice.from_dict(c) for ax, c in state["method"].items()}
+                choices = {cm: {ax: MethodChoice.from_dict(c) for ax, c in by_axis.items()}
+                           for cm, by_axis in state["method"].items()}
     if choices is None:
-        choices = choose_methods(problem)
+        choices = {m.contact_model: choose_methods(m) for m in problem.members()}
     check_s = time.perf_counter() - t0
-    for c in choices.values():
-        _log(f"calibrate {problem.contact_model} ({problem.posture}, backrest "
-             f"{problem.backrest_support}), axis {c.axis}: {c.method} method; {c.reason}",
-             progress)
-    methods = {ax: c.method for ax, c in choices.items()}
+    for cm, by_axis in choices.items():
+        for c in by_axis.values():
+            _log(f"calibrate {cm} ({problem.posture}, backrest {problem.backrest_support}), "
+                 f"axis {c.axis}: {c.method} method; {c.reason}", progress)
+    methods = {cm: {ax: c.method for ax, c in by_axis.items()}
+               for cm, by_axis in choices.items()}
+    method_record = {cm: {ax: c.to_dict() for ax, c in by_axis.items()}
+                     for cm, by_axis in choices.items()}
     ctx = multiprocessing.get_context("spawn")
     n_workers = workers or multiprocessing.cpu_count()
     bar = None
     if progress:
         from tqdm import tqdm
-        bar = tqdm(total=maxiter, initial=done, desc=f"calibrate {problem.contact_model}",
+        bar = tqdm(total=maxiter, initial=done, desc=f"calibrate {problem.label}",
                    unit="gen")
     with ctx.Pool(n_workers) as pool:
         solver = DifferentialEvolutionSolver(
@@ -527,8 +562,7 @@ def calibrate(problem: Problem, out_dir: str | Path, *, maxiter: int = 12, popsi
                 checkpoint.write_text(json.dumps({
                     "problem": _problem_dict(problem), "seed": seed,
                     "population": solver._scale_parameters(solver.population).tolist(),
-                    "history": history,
-                    "method": {ax: c.to_dict() for ax, c in choices.items()}}, indent=1))
+                    "history": history, "method": method_record}, indent=1))
                 if bar is not None:
                     bar.update(1)
                     bar.set_postfix(best=f"{history[-1]['best_objective']:.4g}")
@@ -537,21 +571,28 @@ def calibrate(problem: Problem, out_dir: str | Path, *, maxiter: int = 12, popsi
     if bar is not None:
         bar.close()
     values = {b.name: b.from_unit(u) for b, u in zip(bounds, best_unit)}
-    result = evaluate(problem, values, methods)
-    check = None
-    if "linear" in methods.values():
+    joint = evaluate_members(problem, values, methods)
+    checks = {}
+    for member in problem.members():
+        cm = member.contact_model
+        result = joint["members"][cm]
+        if "linear" not in methods[cm].values():
+            continue
         t_check = time.perf_counter()
-        check = final_check(problem, values, choices)
+        check = final_check(member, values, choices[cm])
         check["wall_s"] = time.perf_counter() - t_check
+        checks[cm] = check
         met = [n for n, d in result["distances"].items() if d == 0.0]
         lost = [n for n in met if check["distances_random"].get(n, 0.0) > 0.0]
-        _log(f"calibrate {problem.contact_model}: at the result the linear model "
+        _log(f"calibrate {cm}: at the result the linear model "
              f"{'agrees' if check['agrees'] else 'NO LONGER agrees'} with the random "
              f"estimate; random-method objective {check['objective_random']:.4g} (linear "
              f"{result['objective']:.4g})"
              + (f"; targets met by the linear measures but not the random ones: "
                 f"{', '.join(lost)}" if lost else ""), progress,
              logging.INFO if check["agrees"] and not lost else logging.WARNING)
+    first = joint["members"][problem.contact_model]
+    single = not problem.joint
     values = problem.values(values)
     tuning = problem.tuning(values)
     wall = time.perf_counter() - t0
@@ -561,33 +602,41 @@ def calibrate(problem: Problem, out_dir: str | Path, *, maxiter: int = 12, popsi
         w.writeheader()
         w.writerows(history)
     report = {"problem": _problem_dict(problem), "seed": seed, "maxiter": maxiter,
-              "popsize": popsize, "parameters": values, "objective": result["objective"],
-              "measures": result["measures"], "distances": result["distances"],
+              "popsize": popsize, "parameters": values, "objective": joint["objective"],
+              "measures": first["measures"] if single else
+              {cm: r["measures"] for cm, r in joint["members"].items()},
+              "distances": first["distances"] if single else
+              {cm: r["distances"] for cm, r in joint["members"].items()},
               "history": history, "wall_s": wall, "check_s": check_s,
-              "method": {ax: c.to_dict() for ax, c in choices.items()},
-              "final_check": check,
+              "method": method_record[problem.contact_model] if single else method_record,
+              "final_check": checks.get(problem.contact_model) if single else checks,
               "tuning": replace(tuning, source=f"calibrated (seatmodel calibrate, seed {seed}, "
                                 f"{maxiter} generations)").to_dict()}
     (out / "result.json").write_text(json.dumps(report, indent=1))
     return report
 
 
-def install_result(report: Mapping, package_data_dir: str | Path | None = None) -> Path:
-    """Write a calibration result as the shipped compliance parameters of its contact model
-    (``<model>.json``: applied to every posture and backrest height, see
-    :func:`seatmodel.control.model_tuning`)."""
+def install_result(report: Mapping, data_dir: str | Path | None = None) -> Path:
+    """Write a calibration result as the calibrated occupant and seat that
+    :func:`seatmodel.control.model_tuning` reads, for every contact model: into ``data_dir``
+    (default :func:`seatmodel.control.user_calibrated_dir`, never the installed package)."""
+    from .control import CALIBRATED_FILE, user_calibrated_dir  # noqa: PLC0415
+
     p = report["problem"]
-    folder = Path(package_data_dir) if package_data_dir else \
-        Path(__file__).resolve().parent / "data" / "calibrated"
+    folder = Path(data_dir) if data_dir else user_calibrated_dir()
     folder.mkdir(parents=True, exist_ok=True)
-    path = folder / f"{p['contact_model']}.json"
-    methods = {ax: c["method"] for ax, c in report.get("method", {}).items()}
-    how = ", ".join(f"{ax}: {m}" for ax, m in methods.items()) or "z: random"
+    path = folder / CALIBRATED_FILE
+    members = [p["contact_model"], *p.get("joint", ())]
+    method = report.get("method", {})
+    if not p.get("joint"):
+        method = {p["contact_model"]: method}
+    how = "; ".join(f"{cm} " + ", ".join(f"{ax}: {c['method']}" for ax, c in by.items())
+                    for cm, by in method.items()) or "z: random"
     data = {"parameters": report["parameters"],
             "source": f"calibrated with seatmodel calibrate (seed {report['seed']}, "
-                      f"{report['maxiter']} generations) at {p['posture']} / backrest "
-                      f"{p['backrest_support']}, measures at the bins of {p['duration_s']:g} s "
-                      f"vertical runs, method {how}"
+                      f"{report['maxiter']} generations) jointly over {', '.join(members)} "
+                      f"at {p['posture']} / backrest {p['backrest_support']}, measures at the "
+                      f"bins of {p['duration_s']:g} s vertical runs, method {how}"
                       + (f"; held, not fitted: {', '.join(n for n, _ in p['fixed'])}"
                          if p.get("fixed") else ""),
             "calibration": {k: report.get(k) for k in ("objective", "measures", "seed",
@@ -600,4 +649,5 @@ def install_result(report: Mapping, package_data_dir: str | Path | None = None) 
 def _problem_dict(problem: Problem) -> dict:
     d = asdict(problem)
     d["fixed"] = [list(item) for item in problem.fixed]  # as JSON gives it back
+    d["joint"] = list(problem.joint)
     return d

@@ -209,37 +209,42 @@ def cmd_calibrate(args) -> int:
     from seatmodel.plotting import _new_figure, _save
 
     out = args.out
-    lines = ["# Calibration", ""]
-    for cm in args.contact_models:
-        fixed = (shipped_body_parameters(args.body_from)
-                 if args.body_from and args.body_from != cm else ())
-        problem = Problem(cm, args.posture, args.backrest_support, duration_s=args.duration,
-                          seed=0, targets_path=str(args.targets) if args.targets else None,
-                          frf_path=str(args.frf_targets) if args.frf_targets else None,
-                          fixed=fixed)
-        report = calibrate(problem, out / cm, maxiter=args.maxiter, popsize=args.popsize,
-                           seed=args.seed, workers=args.workers, resume=not args.no_resume,
-                           progress=not args.no_progress)
-        fig = _new_figure((6, 3.5))
-        ax = fig.subplots()
-        gens = [h["generation"] for h in report["history"]]
-        ax.semilogy(gens, [h["best_objective"] for h in report["history"]], "o-", label="best")
-        ax.semilogy(gens, [h["mean_objective"] for h in report["history"]], ".--", label="mean")
-        ax.set_xlabel("generation")
-        ax.set_ylabel("objective")
-        ax.legend()
-        _save(fig, out / cm / "objective.png")
-        lines += [f"## {cm} ({args.posture}, backrest {args.backrest_support})", "",
-                  f"objective {report['objective']:.4g} after {len(report['history'])} "
-                  f"generations, wall time {report['wall_s']:.0f} s", "",
-                  "| parameter | value |", "|---|---|"]
-        lines += [f"| {k} | {v:.4g} |" for k, v in report["parameters"].items()]
-        lines += ["", "| target quantity | model |", "|---|---|"]
-        lines += [f"| {k} | {v:.3f} |" for k, v in report["measures"].items()]
-        if args.install:
-            path = install_result(report)
-            lines += ["", f"installed as the shipped default: `{path}`"]
-        lines.append("")
+    first, *others = args.contact_models
+    problem = Problem(first, args.posture, args.backrest_support, duration_s=args.duration,
+                      seed=0, targets_path=str(args.targets) if args.targets else None,
+                      frf_path=str(args.frf_targets) if args.frf_targets else None,
+                      fixed=shipped_body_parameters() if args.fix_body else (),
+                      joint=tuple(others))
+    report = calibrate(problem, out, maxiter=args.maxiter, popsize=args.popsize,
+                       seed=args.seed, workers=args.workers, resume=not args.no_resume,
+                       progress=not args.no_progress)
+    fig = _new_figure((6, 3.5))
+    ax = fig.subplots()
+    gens = [h["generation"] for h in report["history"]]
+    ax.semilogy(gens, [h["best_objective"] for h in report["history"]], "o-", label="best")
+    ax.semilogy(gens, [h["mean_objective"] for h in report["history"]], ".--", label="mean")
+    ax.set_xlabel("generation")
+    ax.set_ylabel("objective")
+    ax.legend()
+    _save(fig, out / "objective.png")
+    lines = [f"# Calibration: one occupant on one seat, jointly over {', '.join(args.contact_models)}"
+             f" ({args.posture}, backrest {args.backrest_support})", "",
+             f"objective {report['objective']:.4g} after {len(report['history'])} "
+             f"generations, wall time {report['wall_s']:.0f} s", "",
+             "| parameter | value |", "|---|---|"]
+    lines += [f"| {k} | {v:.4g} |" for k, v in report["parameters"].items()]
+    measures = report["measures"] if others else {first: report["measures"]}
+    methods = report["method"] if others else {first: report["method"]}
+    lines += ["", "| contact model | method per axis | target quantity | model |",
+              "|---|---|---|---|"]
+    for cm, meas in measures.items():
+        how = ", ".join(f"{a}: {c['method']}" for a, c in methods[cm].items())
+        lines += [f"| {cm} | {how} | {k} | {v:.3f} |" for k, v in meas.items()]
+    if args.install:
+        path = install_result(report)
+        lines += ["", f"installed for every contact model: `{path}` (read before the "
+                  "package's own calibration; delete it to go back)"]
+    lines.append("")
     out.mkdir(parents=True, exist_ok=True)
     (out / "summary.md").write_text("\n".join(lines) + "\n")
     print((out / "summary.md").read_text())
@@ -358,8 +363,11 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("calibrate", help="fit compliance (and, with FRF targets, postural) "
                        "parameters to the human response targets")
-    p.add_argument("--contact-models", nargs="+", default=["MB_shear", "MB_friction", "FE"],
-                   choices=CONTACT_MODELS)
+    p.add_argument("--contact-models", nargs="+", default=["MB_shear", "FE"],
+                   choices=CONTACT_MODELS,
+                   help="fitted jointly: one occupant on one seat, the objective their mean "
+                        "(default MB_shear FE, whose small-signal linear model agrees with "
+                        "the random runs in z, so candidates take seconds)")
     p.add_argument("--posture", default="erect", choices=POSTURES)
     p.add_argument("--backrest-support", default="high", choices=BACKREST_SUPPORTS)
     p.add_argument("--maxiter", type=int, default=12, help="generations (default 12)")
@@ -369,13 +377,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--targets", type=Path, default=None, help="targets CSV (default: shipped)")
     p.add_argument("--frf-targets", type=Path, default=None,
                    help="measured FRFs to fit too (format: seatmodel/data/frf_targets_example.csv)")
-    p.add_argument("--body-from", default=None, choices=CONTACT_MODELS,
-                   help="hold the body parameters (spine, viscera) at this contact model's "
-                        "shipped calibration and fit only the seat (one human for all "
-                        "contact models, as in the seed paper)")
+    p.add_argument("--fix-body", action="store_true",
+                   help="hold the body parameters (spine, viscera) at the shipped calibration "
+                        "and fit only the seat")
     p.add_argument("--no-resume", action="store_true", help="ignore an existing checkpoint")
     p.add_argument("--install", action="store_true",
-                   help="write the result into the package as the shipped default")
+                   help="write the result to the user folder that the model reads first "
+                        "($SEATMODEL_CALIBRATED_DIR or ~/.local/share/seatmodel/calibrated)")
     _common(p)
     p.set_defaults(func=cmd_calibrate)
 

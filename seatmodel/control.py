@@ -240,17 +240,15 @@ CALIBRATED_DIR_ENV = "SEATMODEL_CALIBRATED_DIR"
 
 def user_calibrated_dir() -> Path:
     """Folder that ``seatmodel calibrate --install`` writes and :func:`model_tuning` reads
-    first: ``$SEATMODEL_CALIBRATED_DIR``, else ``$XDG_DATA_HOME/seatmodel/calibrated``
-    (``~/.local/share/seatmodel/calibrated``; ``%APPDATA%\\seatmodel\\calibrated`` on
-    Windows)."""
+    first: ``$SEATMODEL_CALIBRATED_DIR``, else ``calibrated/`` in the user's seatmodel data
+    folder (:func:`seatmodel.fmu.project.user_data_dir`, ``~/.local/share/seatmodel``)."""
     import os
+
+    from .fmu.project import user_data_dir
 
     if os.environ.get(CALIBRATED_DIR_ENV):
         return Path(os.environ[CALIBRATED_DIR_ENV])
-    if os.name == "nt" and os.environ.get("APPDATA"):
-        return Path(os.environ["APPDATA"]) / "seatmodel" / "calibrated"
-    base = os.environ.get("XDG_DATA_HOME") or Path.home() / ".local" / "share"
-    return Path(base) / "seatmodel" / "calibrated"
+    return user_data_dir() / "calibrated"
 
 
 def calibrated_file(data_dir: str | Path | None = None):

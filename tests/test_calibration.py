@@ -39,18 +39,54 @@ def test_bounds_per_model():
         assert b.from_unit(2.0) == pytest.approx(b.high, rel=1e-12)
 
 
-def test_body_from_another_model_is_held_not_searched():
-    fixed = shipped_body_parameters("MB_shear")
+def test_the_shipped_body_is_held_not_searched():
+    fixed = shipped_body_parameters()
     shipped = json.loads(resources.files("seatmodel").joinpath(
-        "data", "calibrated", "MB_shear.json").read_text())["parameters"]
+        "data", "calibrated", "occupant_seat.json").read_text())["parameters"]
     assert dict(fixed) == {n: shipped[n] for n in BODY_PARAMETERS}
     problem = Problem("MB_friction", fixed=fixed)
     searched = {b.name for b in problem.bounds()}
     assert searched.isdisjoint(BODY_PARAMETERS) and "cushion_pan_k" in searched
     values = problem.values({"cushion_pan_k": 5e4})
     assert values["spine_k"] == shipped["spine_k"] and values["cushion_pan_k"] == 5e4
-    with pytest.raises(ValueError, match="no shipped calibration of FE_x"):
-        shipped_body_parameters("FE_x")
+
+
+def test_one_seat_one_occupant_joint_problem():
+    joint = Problem("MB_shear", joint=("FE", "MB_friction"))
+    assert [m.contact_model for m in joint.members()] == ["MB_shear", "FE", "MB_friction"]
+    assert all(not m.joint for m in joint.members())
+    # the backrest is the foam in every model: its modulus is searched, no MB backrest
+    for cm in ("MB_friction", "MB_shear", "FE"):
+        names = {b.name for b in parameter_bounds(cm)}
+        assert "foam_young_modulus_pa" in names
+        assert not any(n.startswith("cushion_backrest") for n in names)
+    with pytest.raises(ValueError, match="twice"):
+        Problem("FE", joint=("FE",))
+    with pytest.raises(ValueError, match="unknown contact model"):
+        Problem("MB_shear", joint=("FE_x",))
+
+
+def test_install_writes_the_user_folder_that_the_model_reads(tmp_path, monkeypatch):
+    from seatmodel.control import model_tuning
+
+    monkeypatch.setenv("SEATMODEL_CALIBRATED_DIR", str(tmp_path / "user"))
+    shipped = model_tuning("erect", "FE", "high")
+    report = {"problem": {"contact_model": "MB_shear", "joint": ["FE"], "posture": "erect",
+                          "backrest_support": "high", "duration_s": 30.0},
+              "parameters": {"cushion_pan_k": 77e3, "cushion_pan_zeta": 0.3},
+              "seed": 1, "maxiter": 2,
+              "method": {"MB_shear": {"z": {"method": "linear"}},
+                         "FE": {"z": {"method": "linear"}}}}
+    path = install_result(report)
+    assert path.parent == tmp_path / "user"
+    for cm in ("MB_friction", "MB_shear", "FE"):
+        t = model_tuning("erect", cm, "high")
+        assert t.cushion_pan[0] == 77e3 and "occupant_seat.json" in t.source
+        # the installed file replaces the shipped one as a whole: what it lacks (here the
+        # spine) takes the starting value, and postural control is untouched
+        assert t.control.groups["lumbar"] == shipped.control.groups["lumbar"]
+        assert t.control.groups["spine_compression"].stiffness == 180e3
+    assert "jointly over MB_shear, FE" in json.loads(path.read_text())["source"]
 
 
 @pytest.mark.slow
@@ -177,4 +213,4 @@ def test_calibration_says_which_method_it_uses(tmp_path, caplog):
     path = install_result(report, tmp_path / "installed")
     record = json.loads(path.read_text())["calibration"]
     assert record["method"]["z"]["method"] == "linear" and record["final_check"]["agrees"]
-    assert "method z: linear" in json.loads(path.read_text())["source"]
+    assert "method MB_shear z: linear" in json.loads(path.read_text())["source"]
