@@ -17,6 +17,11 @@ from seatmodel.simulator import simulate
 FS_HZ = 1000.0
 LAB_DURATION_S = 60.0
 
+# the tests hold the shipped calibration: a user's installed one (seatmodel calibrate
+# --install) must not change what they measure, here or in the processes they start
+os.environ["SEATMODEL_CALIBRATED_DIR"] = str(Path(__file__).resolve().parent
+                                             / "reference" / "no_user_calibration")
+
 
 class LabRuns:
     """Runs of ``simulate`` on the lab signal, computed once per session and reused."""
