@@ -168,3 +168,41 @@ def fit_restraints(reference: Reference, parameters: Mapping[str, object] | None
     after = relative_errors(reference, model_at(z))
     return RestraintFit(k, c, float(res.fun), start, before, after, count,
                         time.perf_counter() - t0)
+
+
+#: Package data file recording the identification behind the contract's restraint defaults.
+RECORD_FILE = "mb_shear_restraints.json"
+
+
+def fit_record(fit: RestraintFit) -> dict:
+    """JSON-ready record of ``fit`` (``data/calibrated/mb_shear_restraints.json``)."""
+    return {"restraint.stiffness": fit.stiffness_n_per_m,
+            "restraint.damping": fit.damping_n_s_per_m,
+            "about": "MB_shear's point restraints identified from FE (seatmodel.reduction): "
+                     f"{REFERENCE_DURATION_S:g} s, {REFERENCE_RMS:g} m/s2 rms random runs of FE "
+                     f"in x and y, outputs {', '.join(FIT_OUTPUTS['x'] + FIT_OUTPUTS['y'])}, "
+                     f"{FIT_BAND_HZ[0]:g}-{FIT_BAND_HZ[1]:g} Hz, coherence > {MIN_COHERENCE:g}",
+            "misfit": fit.misfit, "start": list(fit.start),
+            "mean_relative_difference_before": fit.error_before,
+            "mean_relative_difference_after": fit.error_after,
+            "evaluations": fit.evaluations, "wall_s": fit.wall_s}
+
+
+def load_record() -> dict:
+    """The shipped record of the identification."""
+    import json
+    from importlib import resources
+
+    return json.loads(resources.files("seatmodel").joinpath("data", "calibrated",
+                                                            RECORD_FILE).read_text())
+
+
+if __name__ == "__main__":  # python -m seatmodel.reduction: identify and write the record
+    import json
+    from importlib import resources
+
+    fit = fit_restraints(fe_reference())
+    path = resources.files("seatmodel").joinpath("data", "calibrated", RECORD_FILE)
+    path.write_text(json.dumps(fit_record(fit), indent=1) + "\n")
+    print(f"restraint.stiffness {fit.stiffness_n_per_m:.6g} N/m, restraint.damping "
+          f"{fit.damping_n_s_per_m:.6g} N.s/m; put them into seatmodel/interface.py")
