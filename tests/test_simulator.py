@@ -218,11 +218,12 @@ def test_bad_input_shapes_and_names():
 
 
 def test_instability_is_reported_not_returned_as_nan():
-    """A pitch acceleration of 1000 rad/s2 held breaks the model; simulate (rollout) and
+    """Angular accelerations of 1000 rad/s2 (the largest accepted) about all three axes,
+    held, break the model; simulate (rollout) and
     stepping (the FMU's path) report it at the same communication point."""
     t = np.arange(500) / FS
     acc = np.zeros((500, 6))
-    acc[100:, 4] = 1000.0  # the largest accepted input
+    acc[100:, 3:] = 1000.0  # the largest accepted input
     with pytest.raises(SimulationError, match="unstable at t = ") as whole:
         simulate(t, acc)
     sim = Simulator()

@@ -376,14 +376,15 @@ def test_out_of_range_input_is_rejected_and_the_old_value_kept(human_dir, value)
 
 
 def test_a_step_that_goes_unstable_is_reported_like_simulate(human_dir):
-    """The largest accepted pitch acceleration, held, breaks the model: the FMU says so with
+    """The largest accepted angular accelerations about all three axes, held, break the
+    model (pitch alone no longer does since the one-seat backrest): the FMU says so with
     simulate's message at simulate's step, refuses to go on, and recovers from a state."""
     run = _initialised(human_dir, "unstable", {})
     ins = [run.vr[n] for n in ("seat.a_x", "seat.a_y", "seat.a_z", "seat.alpha_x",
                                "seat.alpha_y", "seat.alpha_z")]
     run.fmu.doStep(0.0, H)
     good = run.fmu.getFMUstate()
-    run.fmu.setReal(ins, [0.0, 0.0, 0.0, 0.0, 1000.0, 0.0])
+    run.fmu.setReal(ins, [0.0, 0.0, 0.0, 1000.0, 1000.0, 1000.0])
     start, t = len(run.messages), H
     with pytest.raises(Exception) as info:
         for _ in range(500):
@@ -392,7 +393,7 @@ def test_a_step_that_goes_unstable_is_reported_like_simulate(human_dir):
     assert getattr(info.value, "status", None) == ERROR
     time = np.arange(502) * H
     acc = np.zeros((502, 6))
-    acc[1:, 4] = 1000.0
+    acc[1:, 3:] = 1000.0
     with pytest.raises(SimulationError) as whole:
         simulate(time, acc, "MB_shear")
     assert any(str(whole.value) in m for s, m in run.messages[start:] if s == ERROR)
