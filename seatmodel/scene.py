@@ -65,8 +65,6 @@ CONTACT_SOLIMP = "0.95 0.99 0.001 0.5 2"
 #: Foam-back contact of ``FE`` (time constant s, damping ratio): stiff against the soft foam
 #: it is in series with; with 5 ms the contact set at rest was not steady (see the cone).
 FOAM_SOLREF = (0.002, 1.0)
-#: Test-only rigid limit: impedance near 1 enforces the contact at acceleration level.
-RIGID_SOLREF, RIGID_SOLIMP = "0.002 1", "0.99999 0.99999 0.001 0.5 2"
 
 #: Restraint points of MB_shear: name -> (occupant site, seat part)
 RESTRAINT_POINTS = (("thigh_l", "pan"), ("thigh_r", "pan"), ("pelvis", "pan"), ("back", "backrest"))
@@ -293,15 +291,14 @@ def build_scene(config: ModelConfig, tuning: ModelTuning | None = None) -> Scene
     world = _worldbody(root)
     seat = _seat(world, config, tuning, layout)
     plates = _cushions(seat, config, tuning, layout, fit)
-    bodies = _occupant(world, layout, control, config.rigid)
+    bodies = _occupant(world, layout, control)
     _contact_shapes(bodies, layout, config.contact_model)
     _occupant_sites(world, bodies, layout)
     _contact_pairs(root, layout, plates, config)
     actuator = ET.SubElement(root, "actuator")
     _drive_actuators(actuator)
     restraints = _restraints(actuator, bodies, seat, layout, fit, config, tuning)
-    if not config.rigid:
-        _control_actuators(actuator, layout, control)
+    _control_actuators(actuator, layout, control)
     _sensors(root, [name for name, *_ in restraints])
     ET.indent(root, space="  ")
     return SceneInfo(xml=ET.tostring(root, encoding="unicode"), config=config, tuning=tuning,
@@ -474,20 +471,17 @@ def _cushions(seat: SeatBodies, config: ModelConfig, tuning: ModelTuning,
     for plate in plates:
         if config.contact_model == "FE" and plate.part == "backrest":
             continue  # the foam is the backrest's cushion
-        k, c = compliance[plate.part]
-        _plate(parents[plate.part], plate, None if config.rigid else (k, c))
+        _plate(parents[plate.part], plate, *compliance[plate.part])
     return plates
 
 
-def _plate(parent: ET.Element, plate: CushionPlate, spring: tuple[float, float] | None) -> None:
-    """Adds one cushion plate body, on a normal slide joint with its share of ``spring``
-    (stiffness N/m, damping N.s/m; None: no joint)."""
+def _plate(parent: ET.Element, plate: CushionPlate, k: float, c: float) -> None:
+    """Adds one cushion plate body on a normal slide joint with its share of the part's
+    stiffness ``k`` (N/m) and damping ``c`` (N.s/m)."""
     el = ET.SubElement(parent, "body", name=plate.name, pos=_fmt(plate.centre),
                        quat=_fmt(_quat(plate.rot)), gravcomp="1")
-    if spring is not None:
-        k, c = spring
-        ET.SubElement(el, "joint", name=f"{plate.name}_tz", type="slide", axis="0 0 1",
-                      stiffness=f"{k * plate.share:.9g}", damping=f"{c * plate.share:.9g}")
+    ET.SubElement(el, "joint", name=f"{plate.name}_tz", type="slide", axis="0 0 1",
+                  stiffness=f"{k * plate.share:.9g}", damping=f"{c * plate.share:.9g}")
     ET.SubElement(el, "inertial", pos="0 0 0", mass=f"{PLATE_MASS_KG:g}",
                   diaginertia="1e-3 1e-3 1e-3")
     ET.SubElement(el, "geom", name=plate.name, type="box", size=_fmt(plate.half),
@@ -502,14 +496,14 @@ SEGMENT_OF_CONTACT = {"buttock": "pelvis", "sacrum": "pelvis", "lumbar": "lumbar
                       "midback": "thorax", "upperback": "thorax", "thigh": "thigh", "foot": "leg"}
 
 
-def _occupant(world: ET.Element, layout: OccupantLayout, control: PosturalControl,
-              rigid: bool) -> dict[str, ET.Element]:
+def _occupant(world: ET.Element, layout: OccupantLayout,
+              control: PosturalControl) -> dict[str, ET.Element]:
     """Adds the occupant's segment bodies (free pelvis, jointed chain, inertia, skin geoms);
     returns them by segment name."""
     bodies: dict[str, ET.Element] = {}
     for name, fr in layout.frames.items():
         parent = world if fr.parent is None else bodies[fr.parent]
-        bodies[name] = _segment(parent, name, fr, layout, control, rigid)
+        bodies[name] = _segment(parent, name, fr, layout, control)
     return bodies
 
 
@@ -522,14 +516,14 @@ def _local_pose(layout: OccupantLayout, fr: SegmentFrame) -> tuple[np.ndarray, n
 
 
 def _segment(parent: ET.Element, name: str, fr: SegmentFrame, layout: OccupantLayout,
-             control: PosturalControl, rigid: bool) -> ET.Element:
+             control: PosturalControl) -> ET.Element:
     """Adds one segment body with its joints (spring-damper from ``control``), inertia and
     skin geoms."""
     pos, rot = _local_pose(layout, fr)
     el = ET.SubElement(parent, "body", name=name, pos=_fmt(pos), quat=_fmt(_quat(rot)))
     if fr.parent is None:
         ET.SubElement(el, "freejoint", name="pelvis_free")
-    for jname, jtype, axis in ([] if rigid else fr.joints):
+    for jname, jtype, axis in fr.joints:
         jc = control.joint(jname)
         ET.SubElement(el, "joint", name=jname, type=jtype, axis=_fmt(axis),
                       stiffness=f"{jc.stiffness:.9g}", damping=f"{jc.damping:.9g}",
@@ -615,22 +609,16 @@ def _contact_pairs(root: ET.Element, layout: OccupantLayout, plates: list[Cushio
         geom2 = "floor" if c.surface == "floor" else plate_of.get(c.name)
         if geom2 is None:
             continue
-        if config.rigid:
-            if geom2 != "floor":  # a rigid body on pan, backrest and floor at once is wedged
-                _pair(contact, c.name, geom2, 2.0, RIGID_SOLREF, RIGID_SOLIMP)
-            continue
-        _pair(contact, c.name, geom2, _pair_friction(config, c.surface), CONTACT_SOLREF,
-              CONTACT_SOLIMP, FRICTION_SOLREF)
+        _pair(contact, c.name, geom2, _pair_friction(config, c.surface))
 
 
-def _pair(contact: ET.Element, geom1: str, geom2: str, mu: float | None, solref: str,
-          solimp: str, solreffriction: str | None = None) -> None:
-    """Adds one contact pair: condim 3 with friction ``mu``, or frictionless condim 1."""
+def _pair(contact: ET.Element, geom1: str, geom2: str, mu: float | None) -> None:
+    """Adds one hard contact pair: condim 3 with friction ``mu``, or frictionless condim 1."""
     mu_attr = 1e-6 if mu is None else mu
     ET.SubElement(contact, "pair", name=f"{geom1}-{geom2}", geom1=geom1, geom2=geom2,
                   condim="1" if mu is None else "3",
                   friction=f"{mu_attr:.9g} {mu_attr:.9g} 0.005 0.0001 0.0001",
-                  solref=solref, solreffriction=solreffriction or solref, solimp=solimp)
+                  solref=CONTACT_SOLREF, solreffriction=FRICTION_SOLREF, solimp=CONTACT_SOLIMP)
 
 
 # --- actuators: seat drive, restraints, postural control ----------------------------------
@@ -708,8 +696,6 @@ def _restraints(actuator: ET.Element, bodies: dict[str, ET.Element], seat: SeatB
                 tuning: ModelTuning) -> list[tuple[str, str, str, np.ndarray, np.ndarray]]:
     """Adds the contact model's restraint springs (a site pair and an affine actuator each);
     returns them as :attr:`SceneInfo.restraints`."""
-    if config.rigid:
-        return []
     points = _restraint_points(layout, fit)
     out = []
     for point, part, ax_name, axis, k, c in RESTRAINTS_OF[config.contact_model](config, tuning):

@@ -93,7 +93,7 @@ def test_cushions_share_the_tunings_stiffness_and_damping(contact_model):
 def test_occupant_adds_one_body_per_segment_with_the_controls_joints():
     config, _, control, layout, _ = _inputs("MB_shear", body_mass_kg=95.0, stature_m=1.85)
     world = ET.Element("worldbody")
-    bodies = scene._occupant(world, layout, control, False)
+    bodies = scene._occupant(world, layout, control)
     assert list(bodies) == list(layout.frames)
     assert [b.get("name") for b in world.findall("body")] == ["pelvis"]
     for name, fr in layout.frames.items():
@@ -111,7 +111,7 @@ def test_occupant_adds_one_body_per_segment_with_the_controls_joints():
 def test_contact_shapes_and_sites_go_on_their_segments():
     config, _, control, layout, _ = _inputs("FE")
     world = ET.Element("worldbody")
-    bodies = scene._occupant(world, layout, control, False)
+    bodies = scene._occupant(world, layout, control)
     scene._contact_shapes(bodies, layout, "FE")
     scene._occupant_sites(world, bodies, layout)
     for c in layout.contacts:
@@ -153,7 +153,7 @@ def _restraints(contact_model: str, **values):
     config, tuning, control, layout, fit = _inputs(contact_model, **values)
     world = ET.Element("worldbody")
     seat = scene._seat(world, config, tuning, layout)
-    bodies = scene._occupant(world, layout, control, False)
+    bodies = scene._occupant(world, layout, control)
     actuator = ET.Element("actuator")
     info = scene._restraints(actuator, bodies, seat, layout, fit, config, tuning)
     return info, {a.get("name"): a for a in actuator}, world, (config, tuning)
@@ -244,3 +244,36 @@ def test_scene_compiles_with_the_parts_in_order(contact_model):
     assert names[6:6 + len(info.restraints)] == [r[0] for r in info.restraints]
     assert names[-1] == "head_space_z"
     assert model.nsensor == len(ET.fromstring(info.xml).find("sensor"))
+
+
+@pytest.mark.parametrize("contact_model", CONTACT_MODELS)
+def test_rigid_variant_locks_the_occupant_on_stiff_contacts(contact_model):
+    """The tests' rigid-body limit (tests/rigid.py) keeps every body and mass, only the two
+    free joints, only the drive, and stiff frictional body-seat contacts without the floor."""
+    from rigid import RIGID_FRICTION, rigid_xml
+
+    xml = scene.build_scene(ModelConfig(contact_model)).xml
+    shipping = mujoco.MjModel.from_xml_string(xml)
+    rigid = mujoco.MjModel.from_xml_string(rigid_xml(xml))
+    assert rigid.nbody == shipping.nbody
+    assert np.array_equal(rigid.body_mass, shipping.body_mass)
+    # the FE foam's flex vertices keep their (unnamed) joints
+    assert _named_joints(rigid) == ["seat_free", "pelvis_free"]
+    assert rigid.njnt - 2 == shipping.njnt - len(_named_joints(shipping))
+    assert [rigid.actuator(i).name for i in range(rigid.nu)] == list(scene.DRIVE_ACTUATORS)
+    pairs = [shipping.pair(i).name for i in range(shipping.npair)]
+    assert any(p.endswith("-floor") for p in pairs)
+    assert [rigid.pair(i).name for i in range(rigid.npair)] == [
+        p for p in pairs if not p.endswith("-floor")]
+    assert np.all(rigid.pair_dim == 3) and np.all(rigid.pair_friction[:, 0] == RIGID_FRICTION)
+    assert np.allclose(rigid.pair_solref, [0.002, 1.0])
+    assert np.all(rigid.pair_solimp[:, 0] == 0.99999)
+    assert rigid.nsensor == shipping.nsensor - _n_restraints(shipping)  # their forces
+
+
+def _named_joints(model: mujoco.MjModel) -> list[str]:
+    return [model.joint(i).name for i in range(model.njnt) if model.joint(i).name]
+
+
+def _n_restraints(model: mujoco.MjModel) -> int:
+    return sum(model.actuator(i).name.startswith("restraint_") for i in range(model.nu))
