@@ -21,7 +21,6 @@ import numpy as np
 
 from .anthropometry import Anthropometry, Segment
 
-SIDES = ("l", "r")
 
 
 @dataclass(frozen=True)

@@ -17,10 +17,10 @@ parameter                  bounds              why
 pan cushion stiffness      30 - 250 kN/m       dynamic stiffness of car seat cushions under a
                                                seated person
 pan cushion damping ratio  0.1 - 0.8           foam and soft tissue are strongly damped
-backrest cushion stiffness 8 - 80 kN/m         softer than the pan
+backrest cushion           (from the foam)     indentation test of the foam (one seat)
 spine axial stiffness      50 - 500 kN/m       lumbar spine and disc in compression
 viscera stiffness          4 - 40 kN/m         abdominal viscera mode 4-10 Hz
-foam Young's modulus       40 - 250 kPa        seat foams (20-150 kPa) to viscoelastic foam
+foam Young's modulus       40 - 100 kPa        seat foams (20-150 kPa), up to the explicit step's limit
 trunk reflex kp            100 - 1500 N.m/rad  order of standing-balance gains (PMC5664365)
 neck reflex kp             5 - 150 N.m/rad
 neural lag                 0.02 - 0.12 s       neural delay about 0.1 s
@@ -122,7 +122,11 @@ VERTICAL_BOUNDS = (
     Bound("viscera_k", 4e3, 40e3, log=True),
     Bound("viscera_zeta", 0.1, 0.6),
 )
-FOAM_BOUND = Bound("foam_young_modulus_pa", 40e3, 250e3, log=True)
+FOAM_BOUND = Bound("foam_young_modulus_pa", 40e3, 100e3, log=True)
+"""Up to 100 kPa only: the foam flex under the model's explicit step diverges once
+``damping_s * E * dt`` exceeds about 0.5 Pa.s2 (``seatmodel.seat.foam.FoamParams``), which at
+the contract's largest step (2 ms) is 100 kPa. A first joint calibration up to 250 kPa went to
+168 kPa, where FE's linear model (1 ms) no longer agreed with its random runs."""
 POSTURAL_BOUNDS = (
     Bound("lumbar_kp", 100.0, 1500.0, log=True),
     Bound("thoracic_kp", 100.0, 1500.0, log=True),

@@ -41,7 +41,7 @@ from .anthropometry import Anthropometry
 from .body import POSTURES, OccupantLayout, SegmentFrame, lowest_along, occupant_layout, rot_y
 from .config import ModelConfig
 from .control import ModelTuning, PosturalControl, model_tuning, scaled_to_body
-from .interface import G_STANDARD, SEGMENTS_ALL, SEGMENTS_ROT
+from .interface import G_STANDARD, SEAT_PARTS, SEGMENTS_ALL, SEGMENTS_ROT
 
 BASE_MASS_KG = 1e8
 BASE_INERTIA_KG_M2 = 1e8
@@ -70,8 +70,6 @@ FOAM_SOLREF = (0.002, 1.0)
 RESTRAINT_POINTS = (("thigh_l", "pan"), ("thigh_r", "pan"), ("pelvis", "pan"), ("back", "backrest"))
 #: The six seat-base drive actuators, the first actuators of every model (x, y, z, rx, ry, rz).
 DRIVE_ACTUATORS = ("drive_x", "drive_y", "drive_z", "drive_rx", "drive_ry", "drive_rz")
-#: Seat parts whose contact forces are measured (the contract's ``contact.<part>.F_*``).
-SEAT_PARTS = ("pan", "backrest", "floor")
 
 
 @dataclass
@@ -81,11 +79,8 @@ class SceneInfo:
     xml: str
     config: ModelConfig
     tuning: ModelTuning
-    drive_actuators: tuple[str, ...] = DRIVE_ACTUATORS
     restraints: list[tuple[str, str, str, np.ndarray, np.ndarray]] = field(default_factory=list)
     """(actuator name, seat part, occupant site, axis in seat frame, site position at t=0)"""
-    seat_parts: tuple[str, ...] = SEAT_PARTS
-    occupant_mass_kg: float = 0.0
 
 
 def _fmt(v) -> str:
@@ -302,8 +297,7 @@ def build_scene(config: ModelConfig, tuning: ModelTuning | None = None) -> Scene
     _sensors(root, [name for name, *_ in restraints])
     ET.indent(root, space="  ")
     return SceneInfo(xml=ET.tostring(root, encoding="unicode"), config=config, tuning=tuning,
-                     restraints=restraints,
-                     occupant_mass_kg=sum(f.segment.mass_kg for f in layout.frames.values()))
+                     restraints=restraints)
 
 
 def _seated_occupant(config: ModelConfig) -> tuple[OccupantLayout, SeatFit]:

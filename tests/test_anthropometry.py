@@ -31,7 +31,10 @@ def test_de_leva_reference_man():
     assert a["thigh_l"].length_m == pytest.approx(0.4222, abs=1e-4)
 
 
-@pytest.mark.parametrize("mass,stature", [(10.0, 1.75), (75.0, 3.0)])
-def test_out_of_range(mass, stature):
-    with pytest.raises(ValueError):
+@pytest.mark.parametrize("mass,stature,name", [(44.9, 1.75, "body.mass"),
+                                               (120.1, 1.75, "body.mass"),
+                                               (75.0, 1.49, "body.stature"),
+                                               (75.0, 2.01, "body.stature")])
+def test_out_of_the_contract_range(mass, stature, name):
+    with pytest.raises(ValueError, match=name):
         Anthropometry(mass, stature)
