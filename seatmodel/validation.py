@@ -27,10 +27,12 @@ from typing import Callable, Mapping, Sequence
 
 import numpy as np
 
-from .analysis import apparent_mass, peak, transmissibility
+from .analysis import apparent_mass, at_frequency, peak, transmissibility
 from .targets import load_targets, vertical_measures
 
 FS_HZ = 1000.0
+NORMALISE_AT_HZ = 0.5
+"""Apparent mass is shown normalised by its value at this frequency (Hz), as the targets."""
 ROTATION_OF = {"x": "y", "y": "x"}
 
 
@@ -169,7 +171,7 @@ def validate(fmu_path, out_dir, *, duration_s: float = 60.0,
     lines += ["", f"## Lumped baselines ({STATUS})", ""]
     for name, b in base.items():
         f, am = b["am"]
-        m05 = abs(am[np.argmin(np.abs(f - 0.5))])
+        m05 = abs(at_frequency(f, am, NORMALISE_AT_HZ))
         fa, ga = peak(f, am, (1.0, 12.0))
         fh_, gh = peak(*b["stht"], (1.0, 12.0))
         lines.append(f"- {name}: apparent-mass peak {ga / m05:.2f} at {fa:.2f} Hz; seat-to-head "
@@ -195,12 +197,12 @@ def _plots(curves: Mapping[str, Mapping], base: Mapping, out: Path) -> None:
                 f, h, _ = apparent_mass(r["seat.F_z"], r["seat.a_z"], FS_HZ)
             else:
                 f, h, _ = transmissibility(r["seat.a_z"], r["head.a_z"], FS_HZ)
-            scale = abs(h[np.argmin(np.abs(f - 0.5))]) if kind == "am" else 1.0
+            scale = abs(at_frequency(f, h, NORMALISE_AT_HZ)) if kind == "am" else 1.0
             sel = (f >= 0.3) & (f <= 12)
             ax.plot(f[sel], np.abs(h[sel]) / scale, lw=1.5, label=cm)
         for name, b in base.items():
             f, h = b[kind]
-            scale = abs(h[np.argmin(np.abs(f - 0.5))]) if kind == "am" else 1.0
+            scale = abs(at_frequency(f, h, NORMALISE_AT_HZ)) if kind == "am" else 1.0
             sel = (f >= 0.3) & (f <= 12)
             ax.plot(f[sel], np.abs(h[sel]) / scale, "--", lw=1.0, label=f"{name} (baseline)")
         ax.set_xlabel("frequency (Hz)")
