@@ -11,10 +11,10 @@ processes' load depresses the scaling ratio, and the figures of a loaded machine
    extraction, loading, fmi2Instantiate) and on one reused instance
    (:class:`seatmodel.cosim.harness.InstancePool`: fmi2Reset), each split into setup (model
    description, extraction/instantiation or reset, initialization up to the first step)
-   and simulation (stepping), the two alternating case by case. Two kinds of cases: the default occupant with one seed per
-   case (SeatedHuman keeps its compiled model: a reset only), and one occupant mass per
-   case (the model is compiled and the occupant settled in every case, with or without
-   reuse). The reused instance's first case (extraction and instantiation) is reported on
+   and simulation (stepping), the two alternating case by case. Two kinds of cases: the
+   default occupant with one seed per case (SeatedHuman keeps its compiled model: a reset
+   only), and one occupant mass per case (the model is compiled and the occupant settled
+   in every case, with or without reuse). The reused instance's first case (extraction and instantiation) is reported on
    its own, not in the mean.
 2. Throughput: the study (``--cases`` lab cases of equal cost: the default occupant, z axis,
    one random-signal seed per case, ``--duration`` s each) runs through
@@ -24,7 +24,9 @@ processes' load depresses the scaling ratio, and the figures of a loaded machine
    includes all of the sweep's own costs: submission, the FMU reaching the workers as bytes,
    one extraction and instantiation per worker, the cases, the rows written as they finish,
    and the summary with its plot. The runs alternate between the clusters (1, 2, 1, 2, ...)
-   and the best of ``--repeat`` runs of each is kept. Printed: wall time, cases per minute,
+   and the best of ``--repeat`` runs of each is kept. Printed: wall time, the workers' CPU
+   share (their CPU seconds over workers x wall: how much of its cores the sweep got on a
+   shared machine), cases per minute,
    the scaling ratio (2 workers over 1; 2.0 is perfect; target >= 1.8 on 2 cores), the
    efficiency against part 1's per-case time, and whether every results.csv is the same
    file.
@@ -124,12 +126,14 @@ def _warm(client, spec_one: dict, fmu: Path, root: Path, n: int) -> float:
     return time.perf_counter() - t0
 
 
-def bench(spec: dict, fmu: Path, root: Path, repeat: int) -> tuple[dict, dict, dict]:
+def bench(spec: dict, fmu: Path, root: Path, repeat: int) -> tuple[dict, dict, dict, dict]:
     """Part 2: best wall time (s) of the sweep on warm LocalClusters of 1 and of 2 processes.
 
     Both clusters live side by side (idle workers cost nothing) and the runs alternate
     (1, 2, 1, 2, ...), so a burst of other load on a shared machine does not hit only one.
-    Returns (best wall per worker count, all walls, warm-up seconds per worker count).
+    Returns (best wall per worker count, all walls, warm-up seconds per worker count, the
+    workers' CPU share of each run: their CPU seconds over workers x wall, below 1 when
+    other processes take the cores).
     """
     import logging
     from contextlib import ExitStack
@@ -139,24 +143,29 @@ def bench(spec: dict, fmu: Path, root: Path, repeat: int) -> tuple[dict, dict, d
     from seatmodel import sweep
 
     walls: dict[int, list[float]] = {1: [], 2: []}
+    share: dict[int, list[float]] = {1: [], 2: []}
     warm: dict[int, float] = {}
     with ExitStack() as stack:
-        clusters = {}
+        clusters, clients = {}, {}
         for w in walls:
             cluster = stack.enter_context(LocalCluster(
                 n_workers=w, threads_per_worker=1, processes=True, dashboard_address=None,
                 silence_logs=logging.ERROR))
             client = stack.enter_context(Client(cluster, set_as_default=False))
             warm[w] = _warm(client, spec, fmu, root, w)
-            clusters[w] = cluster
+            clusters[w], clients[w] = cluster, client
         for r in range(repeat):
             for w, cluster in clusters.items():
                 out = root / f"w{w}_r{r}"
+                cpu0 = clients[w].run(time.process_time)
                 t0 = time.perf_counter()
                 sweep.run(spec, out, scheduler=cluster.scheduler_address, fmu=fmu,
                           progress=False)
-                walls[w].append(time.perf_counter() - t0)
-    return {w: min(v) for w, v in walls.items()}, walls, warm
+                wall = time.perf_counter() - t0
+                cpu1 = clients[w].run(time.process_time)
+                walls[w].append(wall)
+                share[w].append(sum(cpu1[a] - cpu0[a] for a in cpu1) / (w * wall))
+    return {w: min(v) for w, v in walls.items()}, walls, warm, share
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -221,16 +230,19 @@ def main(argv: list[str] | None = None) -> int:
           f"occupant, one seed per case), best of {args.repeat}\n")
     with tempfile.TemporaryDirectory(prefix="bench_sweep_") as tmp:
         root = Path(tmp)
-        best, walls, warm = bench(spec, fmu, root, args.repeat)
+        best, walls, warm, share = bench(spec, fmu, root, args.repeat)
         files = {(root / f"w{w}_r{r}" / "results.csv").read_bytes()
                  for w in walls for r in range(args.repeat)}
-    print("| workers | warm-up (s, excluded) | wall (s), each run | best (s) | cases per minute "
-          "| efficiency |")
-    print("|---|---|---|---|---|---|")
+    print("| workers | warm-up (s, excluded) | wall (s), each run | workers' CPU share, each "
+          "run | best (s) | cases per minute | efficiency |")
+    print("|---|---|---|---|---|---|---|")
     for w, s in best.items():
         eff = (f"{args.cases * per_case / w / s:.2f}" if per_case is not None else "")
-        print(f"| {w} | {warm[w]:.1f} | {', '.join(f'{x:.1f}' for x in walls[w])} | {s:.1f} "
+        print(f"| {w} | {warm[w]:.1f} | {', '.join(f'{x:.1f}' for x in walls[w])} | "
+              f"{', '.join(f'{x:.2f}' for x in share[w])} | {s:.1f} "
               f"| {args.cases / s * 60:.1f} | {eff} |")
+    print("(CPU share: the workers' CPU seconds over workers x wall; below 1 when other "
+          "processes take the cores, or when the client's own work is on the critical path)")
     if per_case is not None:
         print(f"(efficiency: {args.cases} cases x {per_case:.3f} s of a worker's work per case, "
               "over workers x wall)")
