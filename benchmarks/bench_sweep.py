@@ -14,8 +14,8 @@ processes' load depresses the scaling ratio, and the figures of a loaded machine
    and simulation (stepping), the two alternating case by case. Two kinds of cases: the
    default occupant with one seed per case (SeatedHuman keeps its compiled model: a reset
    only), and one occupant mass per case (the model is compiled and the occupant settled
-   in every case, with or without reuse). The reused instance's first case (extraction and instantiation) is reported on
-   its own, not in the mean.
+   in every case, with or without reuse). The reused instance's first case (extraction and
+   instantiation) is reported on its own, not in the mean.
 2. Throughput: the study (``--cases`` lab cases of equal cost: the default occupant, z axis,
    one random-signal seed per case, ``--duration`` s each) runs through
    :func:`seatmodel.sweep.run` on a LocalCluster of 1 worker process and of 2, each into a
