@@ -214,7 +214,7 @@ def cmd_calibrate(args) -> int:
                       seed=0, targets_path=str(args.targets) if args.targets else None,
                       frf_path=str(args.frf_targets) if args.frf_targets else None,
                       fixed=shipped_body_parameters() if args.fix_body else (),
-                      joint=tuple(others))
+                      joint=tuple(others), method=args.method)
     report = calibrate(problem, out, maxiter=args.maxiter, popsize=args.popsize,
                        seed=args.seed, workers=args.workers, resume=not args.no_resume,
                        progress=not args.no_progress)
@@ -377,6 +377,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--targets", type=Path, default=None, help="targets CSV (default: shipped)")
     p.add_argument("--frf-targets", type=Path, default=None,
                    help="measured FRFs to fit too (format: seatmodel/data/frf_targets_example.csv)")
+    p.add_argument("--method", default="auto", choices=("auto", "random"),
+                   help="auto (default): the linear model for every axis where a measured "
+                        "check says it agrees with random runs; random: random runs only")
     p.add_argument("--fix-body", action="store_true",
                    help="hold the body parameters (spine, viscera) at the shipped calibration "
                         "and fit only the seat")
