@@ -1,5 +1,5 @@
 """The seed paper's findings and the reference experiments' directions, with the shipped
-(calibrated) parameters. Measures: see seatmodel/validation.py. A finding the calibrated
+(calibrated) parameters: one occupant on one seat for all three contact models. Measures: see seatmodel/validation.py. A finding the calibrated
 model contradicts is marked xfail(strict=True) with the reason, never tuned in by hand."""
 
 from __future__ import annotations
@@ -17,35 +17,54 @@ def paper_findings(lab_runs):
 
 
 @pytest.mark.xfail(strict=True, reason=(
-    "contradicted by the calibrated model: calibrating MB_friction to the vertical targets "
-    "gives it soft cushions and spine, and its trunk pitches ~3x more than MB_shear in "
-    "fore-aft excitation; no fore-aft/lateral human data constrain the postural gains"))
+    "half contradicted (one occupant on one seat, 2026-12-15): in lateral excitation "
+    "MB_friction's trunk and head roll are the lowest (trunk 1.1e-4 against MB_shear 1.1e-3 "
+    "and FE 1.3e-3 rad/(m/s2)), but in fore-aft its trunk pitch is the highest (2.7e-3 "
+    "against 1.4e-3 and 2.0e-3) and its head pitch too (0.021 against 0.019 and 0.015)"))
 def test_finding_1_friction_restricts_rotation(paper_findings):
     assert paper_findings[1]["holds"], paper_findings[1]["values"]
 
 
+@pytest.mark.xfail(strict=True, reason=(
+    "contradicted (one occupant on one seat, 2026-12-15): FE's vertical seat-to-head peak "
+    "is 1.37 at 3.2 Hz, MB_shear's 1.65 at 4.95 Hz; FE's is a trunk pitch mode on the foam "
+    "below the 4-6.5 Hz band of people"))
 def test_finding_2_fe_raises_vertical_head_transmissibility(paper_findings):
     assert paper_findings[2]["holds"], paper_findings[2]["values"]
 
 
 @pytest.mark.xfail(strict=True, reason=(
-    "contradicted by the calibrated model: both meet the vertical targets, but MB_shear's "
-    "seat-to-head peak (1.56 at 5.2 Hz) is ~20 % above MB_friction's (1.30 at 5.7 Hz), "
-    "beyond the stated 15 %"))
+    "contradicted (one occupant on one seat, 2026-12-15): MB_shear's seat-to-head peak "
+    "(1.65 at 4.95 Hz) is 26 % above MB_friction's (1.31 at 7.4 Hz), and 2.45 Hz apart "
+    "(stated: 15 %, 0.75 Hz)"))
 def test_finding_3_shear_and_friction_comparable_vertically(paper_findings):
     assert paper_findings[3]["holds"], paper_findings[3]["values"]
 
 
 @pytest.mark.xfail(strict=True, reason=(
-    "contradicted by the calibrated model in lateral excitation: MB_shear and FE differ by "
-    "~10 % in fore-aft but ~34 % in lateral (stated bound 25 %)"))
+    "half contradicted (one occupant on one seat, MB_shear's restraints identified from FE, "
+    "2026-12-15): the head differs by 23 % in lateral but 54 % in fore-aft excitation "
+    "(stated: 25 %); in fore-aft the backrest carries load in compression, where restraints "
+    "in the contact plane cannot make MB_shear's two cushion plates act like the foam"))
 def test_finding_4_shear_close_to_fe_horizontally(paper_findings):
     assert paper_findings[4]["holds"], paper_findings[4]["values"]
 
 
+def test_lateral_half_of_findings_1_and_4(paper_findings):
+    """What holds: in lateral excitation MB_friction gives the lowest trunk and head roll,
+    and MB_shear's head follows FE within 25 %."""
+    v1 = paper_findings[1]["values"]
+    for name in ("trunk.r_x / a_y", "head.r_x / a_y"):
+        g = v1[name]
+        assert g["MB_friction"] < g["MB_shear"] and g["MB_friction"] < g["FE"], (name, g)
+    assert paper_findings[4]["values"]["head"]["y"] < 0.25
+
+
+
 @pytest.mark.xfail(strict=True, reason=(
-    "not reproduced: with the uncalibrated postural gains a low backrest gives more head "
-    "pitch than a high one in fore-aft excitation (no fore-aft human data calibrate them)"))
+    "not reproduced (one occupant on one seat, 2026-12-15): a low backrest gives 3.3 times "
+    "the head pitch of a high one in fore-aft excitation (0.063 against 0.019 rad/(m/s2)); "
+    "the postural gains, which no fore-aft human data calibrate, are those of the high one"))
 def test_lower_back_support_reduces_head_motion_fore_aft(lab_runs):
     """Reference experiments (Mirakhorlo et al. 2022): a lower back support reduces head
     motion in fore-aft excitation."""
