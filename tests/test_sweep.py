@@ -326,8 +326,11 @@ def test_a_worker_killed_mid_sweep_loses_no_case(local_sweep, fmu, tmp_path):
 # --------------------------------------------------------------------------- resume
 def test_interrupted_sweep_resumes_without_losing_or_repeating_rows(fmu, tmp_path, capfd):
     spec = tmp_path / "spec.toml"
-    spec.write_text('[case]\nkind = "lab"\nduration = 3.0\n\n'
-                    '[grid]\n"body.mass" = [60.0, 90.0]\nrms = [0.1, 0.2, 0.3]\n')
+    # long enough that the interrupt lands mid-sweep: reused instances make a short case
+    # take well under a second, and six 3 s cases were over before the signal arrived
+    spec.write_text('[case]\nkind = "lab"\nduration = 10.0\n\n'
+                    '[grid]\n"body.mass" = [60.0, 90.0]\n'
+                    'rms = [0.1, 0.15, 0.2, 0.25, 0.3, 0.35]\n')
     out = tmp_path / "out"
     results = out / "results.csv"
     cmd = [sys.executable, "-m", "seatmodel", "sweep", str(spec), "--out", str(out),
@@ -348,18 +351,19 @@ def test_interrupted_sweep_resumes_without_losing_or_repeating_rows(fmu, tmp_pat
     assert proc.returncode == 130, err
     assert "run the same command again" in err
     first = _rows(results)
-    assert 1 <= len(first) < 6, "the sweep was not interrupted halfway"
+    assert 1 <= len(first) < 12, "the sweep was not interrupted halfway"
     # a kill in the middle of writing leaves a cut-off last line: it is dropped, rerun
     with open(results, "a") as fh:
-        fh.write("90.0,0.3,lab,3.0,z,0,1.88")
+        fh.write("90.0,0.3,lab,10.0,z,0,1.88")
     capfd.readouterr()
     sweep.run(spec, out, workers=2, fmu=fmu)
     err = capfd.readouterr().err
     assert "dropped 1 incomplete" in err
-    assert f"6 cases: {len(first)} done, {6 - len(first)} to run" in err
+    assert f"12 cases: {len(first)} done, {12 - len(first)} to run" in err
     final = _rows(results)
     keys = [(r["body.mass"], r["rms"]) for r in final]
-    assert keys == [(m, r) for m in ("60.0", "90.0") for r in ("0.1", "0.2", "0.3")]
+    assert keys == [(m, r) for m in ("60.0", "90.0")
+                    for r in ("0.1", "0.15", "0.2", "0.25", "0.3", "0.35")]
     assert all(r["error"] == "" and float(r["head.a_z.peak_gain"]) > 1 for r in final)
     for row in first:  # the rows from before the interruption are kept as they were
         assert row in final
