@@ -335,8 +335,11 @@ def test_interrupted_sweep_resumes_without_losing_or_repeating_rows(fmu, tmp_pat
     results = out / "results.csv"
     cmd = [sys.executable, "-m", "seatmodel", "sweep", str(spec), "--out", str(out),
            "--fmu", str(fmu)]
+    # the sweep starts as from a terminal, SIGINT at its default: a test run started in the
+    # background (``cmd &`` without job control) ignores SIGINT and its children inherit that
     proc = subprocess.Popen(cmd + ["--workers", "1"], stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True)
+                            stderr=subprocess.PIPE, text=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     try:
         deadline = time.monotonic() + 240
         while not (results.is_file() and results.read_text().count("\n") >= 2):
