@@ -208,7 +208,13 @@ static void file_uri(const char *path, char *uri, size_t n)
 /* Load <dir>/binaries/<platform>/<id><suffix>; fills the resources URI. */
 static int load(Api *a, const char *dir, const char *id, char *uri, size_t n)
 {
-    char path[4096], resources[4096];
+    char path[8192], resources[8192], absolute[4096];
+    /* fmuResourceLocation must be an absolute file:// URI, also for a relative dir */
+#ifdef _WIN32
+    if (_fullpath(absolute, dir, sizeof absolute)) dir = absolute;
+#else
+    if (realpath(dir, absolute)) dir = absolute;
+#endif
     snprintf(path, sizeof path, "%s" SEP "binaries" SEP PLATFORM SEP "%s" LIB_SUFFIX, dir, id);
     snprintf(resources, sizeof resources, "%s" SEP "resources", dir);
     file_uri(resources, uri, n);

@@ -320,6 +320,22 @@ def test_the_fmu_alone_runs_in_a_sandbox_without_python(built, c_host, tmp_path)
     assert np.ptp(rows[:, 1]) > 1e-3
 
 
+def test_the_plain_c_host_runs_the_fmu_from_a_relative_folder(built, c_host, tmp_path):
+    """``c_host fmu_dir ...`` with a relative folder, as a user types it: the host passes an
+    absolute resource URI and the occupant sits with its weight on the seat."""
+    from fmpy import extract, read_model_description
+
+    fmu_dir = Path(extract(str(built / "SeatedHuman.fmu"), str(tmp_path / "unpacked")))
+    vr = {v.name: v.valueReference for v in read_model_description(str(fmu_dir)).modelVariables}
+    res = subprocess.run([str(c_host), fmu_dir.name, "SeatedHuman", "5", str(H),
+                          str(vr["seat.a_z"]), "0", "0", str(vr["seat.F_z"])],
+                         cwd=fmu_dir.parent, capture_output=True, text=True, timeout=120)
+    assert res.returncode == 0, (res.stdout[-2000:], res.stderr[-2000:])
+    rows = [ln.split() for ln in res.stdout.splitlines() if ln[:1].isdigit()]
+    assert len(rows) == 6
+    assert all(float(r[1]) == pytest.approx(-75.0 * 9.80665, rel=1e-4) for r in rows)
+
+
 def test_enumerations_and_parameters_reach_the_native_model(human_dir):
     """Every parameter of the contract is accepted and changes the response."""
     base = _initialised(human_dir, "base", {})
