@@ -756,16 +756,6 @@ def _write_parquet(spec: SweepSpec, records: Sequence[list[str]], path: Path) ->
 
 
 # --------------------------------------------------------------------------- the sweep
-def _default_fmu(name: str) -> Path:
-    from .fmu.project import default_fmu_dir
-
-    path = default_fmu_dir() / f"{name}.fmu"
-    if not path.is_file():
-        raise FileNotFoundError(f"no {name}.fmu at {path}: build the FMUs with "
-                                "'python build_fmu.py --out build/fmu' or pass its path")
-    return path
-
-
 def _connect(scheduler: str | None, workers: int | None, log):
     from distributed import Client, LocalCluster
 
@@ -845,10 +835,12 @@ def run(spec: str | os.PathLike | Mapping[str, Any] | SweepSpec, out_dir: str | 
         Passed on after the finished rows are saved and the local cluster is closed.
     """
     spec = load_spec(spec, duration=duration)
-    occupant = Path(fmu) if fmu is not None else _default_fmu("SeatedHuman")
+    from .fmu.project import find_fmu
+
+    occupant = Path(fmu) if fmu is not None else find_fmu("SeatedHuman")
     vehicle = None
     if spec.kind == "ride":
-        vehicle = Path(vehicle_fmu) if vehicle_fmu is not None else _default_fmu("VehicleRide")
+        vehicle = Path(vehicle_fmu) if vehicle_fmu is not None else find_fmu("VehicleRide")
     for p in (occupant, vehicle):
         if p is not None and not p.is_file():
             raise FileNotFoundError(f"no FMU at {p}")
