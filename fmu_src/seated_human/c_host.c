@@ -470,6 +470,21 @@ static void steps(Api *fmi, fmi2Component c, int n, const char *label)
     printf("STEPS %s %d %s\n", label, n, ok ? "ok" : "failed");
 }
 
+/* Load the FMU, look up the native FMU's test hook ``hook`` into ``*fn`` and instantiate
+ * ``name``: 0, or the mode's exit code (3: not loaded, 2: no instance or no hook). */
+static int open_with_hook(Api *fmi, const char *dir, const char *id, const char *name,
+                          const char *hook, void **fn, char *uri, size_t n, fmi2Component *c)
+{
+    if (!load(fmi, dir, id, uri, n)) return 3;
+    *fn = lib_sym(fmi->lib, hook);
+    *c = fmi->instantiate(name, fmi2CoSimulation, "", uri, &CALLBACKS, fmi2False, fmi2False);
+    if (!*c || !*fn) {
+        printf("INSTANTIATE FAILED\n");
+        return 2;
+    }
+    return 0;
+}
+
 static int errors(int argc, char **argv)
 {
     if (argc < 5) return 1;
@@ -479,15 +494,11 @@ static int errors(int argc, char **argv)
     char uri[4200];
     Api fmi;
     report_all = 1;
-    if (!load(&fmi, dir, id, uri, sizeof uri)) return 3;
     int (*provoke)(fmi2Component);
-    *(void **)&provoke = lib_sym(fmi.lib, "seatmodel_provoke_mujoco_error");
-    fmi2Component c = fmi.instantiate("errors", fmi2CoSimulation, "", uri, &CALLBACKS,
-                                      fmi2False, fmi2False);
-    if (!c || !provoke) {
-        printf("INSTANTIATE FAILED\n");
-        return 2;
-    }
+    fmi2Component c;
+    const int failed = open_with_hook(&fmi, dir, id, "errors", "seatmodel_provoke_mujoco_error",
+                                      (void **)&provoke, uri, sizeof uri, &c);
+    if (failed) return failed;
     check(fmi.setup(c, fmi2False, 0.0, 0.0, fmi2False, 0.0), "setup");
     check(fmi.enter(c), "enter");
     check(fmi.exit_init(c), "exit");
@@ -529,15 +540,11 @@ static int model_text(int argc, char **argv)
     const char *dir = argv[1], *id = argv[2];
     char uri[4200];
     Api fmi;
-    if (!load(&fmi, dir, id, uri, sizeof uri)) return 3;
     const char *(*xml)(fmi2Component);
-    *(void **)&xml = lib_sym(fmi.lib, "seatmodel_model_xml");
-    fmi2Component c = fmi.instantiate("model", fmi2CoSimulation, "", uri, &CALLBACKS,
-                                      fmi2False, fmi2False);
-    if (!c || !xml) {
-        printf("INSTANTIATE FAILED\n");
-        return 2;
-    }
+    fmi2Component c;
+    const int failed = open_with_hook(&fmi, dir, id, "model", "seatmodel_model_xml",
+                                      (void **)&xml, uri, sizeof uri, &c);
+    if (failed) return failed;
     check(fmi.setup(c, fmi2False, 0.0, 0.0, fmi2False, 0.0), "setup");
     check(fmi.enter(c), "enter");
     for (int i = 3; i < argc; ++i) {
