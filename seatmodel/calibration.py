@@ -122,11 +122,13 @@ VERTICAL_BOUNDS = (
     Bound("viscera_k", 4e3, 40e3, log=True),
     Bound("viscera_zeta", 0.1, 0.6),
 )
-FOAM_BOUND = Bound("foam_young_modulus_pa", 40e3, 100e3, log=True)
-"""Up to 100 kPa only: the foam flex under the model's explicit step diverges once
-``damping_s * E * dt`` exceeds about 0.5 Pa.s2 (``seatmodel.seat.foam.FoamParams``), which at
-the contract's largest step (2 ms) is 100 kPa. A first joint calibration up to 250 kPa went to
-168 kPa, where FE's linear model (1 ms) no longer agreed with its random runs."""
+FOAM_BOUND = Bound("foam_young_modulus_pa", 40e3, 150e3, log=True)
+"""Up to 150 kPa, the top of seat foam's compression modulus (``FoamParams``). It was 100 kPa
+while FE ran on the explicit Euler step, whose flex diverges once ``damping_s * E * dt``
+exceeds about 0.5 Pa.s2 (100 kPa at the contract's largest step, 2 ms); FE now integrates the
+foam implicitly (MuJoCo's discrete integrator, ``seatmodel.scene``) and has no such limit. A
+first joint calibration under Euler up to 250 kPa went to 168 kPa, where FE's linear model
+(1 ms) no longer agreed with its random runs."""
 POSTURAL_BOUNDS = (
     Bound("lumbar_kp", 100.0, 1500.0, log=True),
     Bound("thoracic_kp", 100.0, 1500.0, log=True),

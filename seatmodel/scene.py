@@ -329,17 +329,23 @@ def _solver_options(contact_model: str) -> dict[str, str]:
         # on the pyramidal cone a foam element at the rim of the back's contact patch entered
         # and left contact every few steps at rest (222 Hz chatter, slouched / low backrest);
         # the elliptic cone with the stiffer foam contact (FOAM_SOLREF) keeps the contact set
-        # fixed in every posture and backrest height
-        opts.update(cone="elliptic")
+        # fixed. The foam flex is integrated implicitly (MuJoCo's discrete integrator): under
+        # the explicit Euler step the calibrated foam (98.5 kPa, damping 0.0025 s) sat at the
+        # step's stability limit (damping_s * E * dt ~ 0.5) and the rim element still entered
+        # and left contact at rest (slouched / low backrest, seat.F_z by > 0.5 % of the body
+        # weight) and the small-signal response was not linear. discrete refuses noslip; the
+        # elliptic cone's friction creeps < 0.1 mm in 10 s at rest without it (docs/one_seat.md)
+        opts.update(cone="elliptic", integrator="discrete", noslip_iterations="0")
     return opts
 
 
 def _options(root: ET.Element, config: ModelConfig) -> None:
     """Adds the compiler, the simulation options (step, gravity, solver) and the memory."""
     ET.SubElement(root, "compiler", angle="radian", autolimits="true")
+    opts = dict(integrator="Euler", jacobian="dense")
+    opts.update(_solver_options(config.contact_model))
     opt = ET.SubElement(root, "option", timestep=f"{config.timestep_s:.9g}",
-                        gravity=f"0 0 {-G_STANDARD}", integrator="Euler", jacobian="dense",
-                        **_solver_options(config.contact_model))
+                        gravity=f"0 0 {-G_STANDARD}", **opts)
     # autoreset off: an unstable state stays visible (non-finite) to the checks of the
     # simulator and the FMU instead of MuJoCo silently resetting the model to qpos0
     ET.SubElement(opt, "flag", warmstart="enable", autoreset="disable")

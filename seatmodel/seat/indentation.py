@@ -81,7 +81,7 @@ def indentation_scene(shapes, foam: FoamParams, *, timestep_s: float = 0.001) ->
     root = ET.Element("mujoco", model="foam_indentation")
     ET.SubElement(root, "compiler", angle="radian", autolimits="true")
     opt = ET.SubElement(root, "option", timestep=f"{timestep_s:.9g}", gravity="0 0 0",
-                        integrator="Euler", cone="elliptic", jacobian="dense",
+                        integrator="discrete", cone="elliptic", jacobian="dense",
                         tolerance="1e-10", iterations="50")
     ET.SubElement(opt, "flag", warmstart="enable")
     ET.SubElement(root, "size", memory="20M")
