@@ -43,6 +43,9 @@ def test_options_follow_the_contact_model_and_the_step():
         assert opt.get("cone") == cone
         assert opt.find("flag").get("autoreset") == "disable"
         assert (opt.get("impratio") == "60") == (cm == "MB_friction")
+        # FE's foam flex integrated implicitly (discrete refuses noslip); the MB models explicit
+        assert opt.get("integrator") == ("discrete" if cm == "FE" else "Euler")
+        assert (opt.get("noslip_iterations") == "0") == (cm == "FE")
 
 
 @pytest.mark.parametrize("contact_model", CONTACT_MODELS)

@@ -221,21 +221,36 @@ def test_bad_input_shapes_and_names():
     sim.advance([1000.0, 0, 0, 0, 0, 0], 1e-3)  # the limit itself is accepted
 
 
-def test_instability_is_reported_not_returned_as_nan():
-    """Angular accelerations of 1000 rad/s2 (the largest accepted) about all three axes,
-    held, break the model; simulate (rollout) and
-    stepping (the FMU's path) report it at the same communication point."""
-    t = np.arange(500) / FS
-    acc = np.zeros((500, 6))
-    acc[100:, 3:] = 1000.0  # the largest accepted input
+#: The input that breaks every contact model: all six seat accelerations held at the largest
+#: accepted value (1000 m/s2, rad/s2) from 0.1 s on, at the largest accepted step (2 ms).
+#: Measured (one seat, FE on the discrete integrator): unstable at 0.214 s (MB_shear),
+#: 0.254 s (FE), 0.654 s (MB_friction); at 1 ms MB_friction does not break within 4 s.
+BREAKING_DT_S = 0.002
+BREAKING_WINDOW_S = 1.0
+
+
+def breaking_input(dt=BREAKING_DT_S, duration=BREAKING_WINDOW_S):
+    t = np.arange(int(round(duration / dt))) * dt
+    acc = np.zeros((t.size, 6))
+    acc[int(round(0.1 / dt)):, :] = 1000.0  # the largest accepted input
+    return t, acc
+
+
+@pytest.mark.parametrize("contact_model", CONTACT_MODELS)
+def test_instability_is_reported_not_returned_as_nan(contact_model):
+    """The largest accepted accelerations on all six inputs, held, at the largest accepted
+    step, break every contact model; simulate (rollout) and stepping (the FMU's path) report
+    it at the same communication point."""
+    t, acc = breaking_input()
+    params = {"solver.dt": BREAKING_DT_S}
     with pytest.raises(SimulationError, match="unstable at t = ") as whole:
-        simulate(t, acc)
-    sim = Simulator()
+        simulate(t, acc, contact_model, params)
+    sim = Simulator(params, contact_model=contact_model)
     with pytest.raises(SimulationError, match="unstable at t = ") as stepped:
         for k in range(t.size - 1):
-            sim.advance(acc[k], 1e-3)
+            sim.advance(acc[k], BREAKING_DT_S)
     assert str(whole.value) == str(stepped.value)
-    assert 0.2 < sim.time < 0.5
+    assert 0.1 < sim.time < BREAKING_WINDOW_S
 
 
 # -- the settled-state cache ------------------------------------------------------------------

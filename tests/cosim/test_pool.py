@@ -63,11 +63,15 @@ def test_reused_instance_gives_the_bits_of_a_new_one(occupant, fresh_b):
 def test_failed_runs_free_their_instance_and_the_next_run_is_right(occupant, fresh_b):
     with InstancePool() as pool:
         run_lab_fmu(occupant, CASE_B, pool=pool)
-        # an error status while stepping: the largest accepted pitch acceleration, held,
-        # makes the model unstable (tests/fmu: fmi2DoStep returns fmi2Error)
-        t = np.array([0.0, 0.001])
-        with CoSimulation({"occupant": occupant}, 1e-3, pool=pool,
-                          signals={"occupant.seat.alpha_y": Signal(t, np.array([0.0, 1000.0]))},
+        # an error status while stepping: the largest accepted accelerations on all six
+        # inputs, held, at the largest accepted step, make every contact model unstable
+        # (tests/test_simulator.py; tests/fmu: fmi2DoStep returns fmi2Error)
+        t = np.array([0.0, 0.002])
+        held = Signal(t, np.array([0.0, 1000.0]))
+        inputs = ("a_x", "a_y", "a_z", "alpha_x", "alpha_y", "alpha_z")
+        with CoSimulation({"occupant": occupant}, 2e-3, pool=pool,
+                          parameters={"occupant": {"solver.dt": 0.002}},
+                          signals={f"occupant.seat.{n}": held for n in inputs},
                           record=["occupant.head.a_z"]) as sim:
             with pytest.raises(FmuError, match="fmi2DoStep"):
                 sim.run(1.0)

@@ -391,32 +391,35 @@ def test_out_of_range_input_is_rejected_and_the_old_value_kept(human_dir, value)
     run.free()
 
 
-def test_a_step_that_goes_unstable_is_reported_like_simulate(human_dir):
-    """The largest accepted angular accelerations about all three axes, held, break the
-    model (pitch alone no longer does since the one-seat backrest): the FMU says so with
-    simulate's message at simulate's step, refuses to go on, and recovers from a state."""
-    run = _initialised(human_dir, "unstable", {})
+@pytest.mark.parametrize("contact_model", [1, 2, 3])
+def test_a_step_that_goes_unstable_is_reported_like_simulate(human_dir, contact_model):
+    """The largest accepted accelerations on all six inputs, held, at the largest accepted
+    step (2 ms), break every contact model (tests/test_simulator.py measures when): the FMU
+    says so with simulate's message at simulate's step, refuses to go on, and recovers from
+    a state."""
+    dt = 0.002
+    run = _initialised(human_dir, "unstable", {"contact_model": contact_model, "solver.dt": dt})
     ins = [run.vr[n] for n in ("seat.a_x", "seat.a_y", "seat.a_z", "seat.alpha_x",
                                "seat.alpha_y", "seat.alpha_z")]
-    run.fmu.doStep(0.0, H)
+    run.fmu.doStep(0.0, dt)
     good = run.fmu.getFMUstate()
-    run.fmu.setReal(ins, [0.0, 0.0, 0.0, 1000.0, 1000.0, 1000.0])
-    start, t = len(run.messages), H
+    run.fmu.setReal(ins, [1000.0] * 6)
+    start, t = len(run.messages), dt
     with pytest.raises(Exception) as info:
         for _ in range(500):
-            run.fmu.doStep(t, H)
-            t += H
+            run.fmu.doStep(t, dt)
+            t += dt
     assert getattr(info.value, "status", None) == ERROR
-    time = np.arange(502) * H
+    time = np.arange(502) * dt
     acc = np.zeros((502, 6))
-    acc[1:, 3:] = 1000.0
+    acc[1:, :] = 1000.0
     with pytest.raises(SimulationError) as whole:
-        simulate(time, acc, "MB_shear")
+        simulate(time, acc, enum_name("ContactModel", contact_model), {"solver.dt": dt})
     assert any(str(whole.value) in m for s, m in run.messages[start:] if s == ERROR)
-    run.expect_error(run.fmu.doStep, t + H, H, match="in the error state")
+    run.expect_error(run.fmu.doStep, t + dt, dt, match="in the error state")
     run.fmu.setFMUstate(good)  # back to a good state: it steps again
     run.fmu.setReal(ins, [0.0] * 6)
-    run.fmu.doStep(H, H)
+    run.fmu.doStep(dt, dt)
     assert np.all(np.isfinite(run.fmu.getReal([run.vr[n] for n in OUTPUT_NAMES])))
     run.fmu.freeFMUstate(good)
     run.free()
