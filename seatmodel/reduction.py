@@ -55,14 +55,16 @@ class Reference:
 
 @dataclass
 class RestraintFit:
-    """Result: restraint stiffness (N/m) and damping (N.s/m), the misfit, and per (axis,
+    """Result: restraint stiffness (N/m) and damping (N.s/m), the misfit (what the fit
+    minimises) at the result and at the start (contract starting values), and per (axis,
     output) the mean relative difference of ``|H|`` of ``MB_shear`` against ``FE`` before
-    (contract starting values) and after."""
+    and after (reported, not minimised)."""
 
     stiffness_n_per_m: float
     damping_n_s_per_m: float
     misfit: float
     start: tuple[float, float]
+    misfit_start: float = float("nan")
     error_before: dict[str, float] = field(default_factory=dict)
     error_after: dict[str, float] = field(default_factory=dict)
     evaluations: int = 0
@@ -159,14 +161,16 @@ def fit_restraints(reference: Reference, parameters: Mapping[str, object] | None
         return value
 
     z0 = np.log(start)
-    before = relative_errors(reference, model_at(z0))
+    model0 = model_at(z0)
+    before = relative_errors(reference, model0)
+    misfit0 = misfit(reference, model0)
     res = minimize(objective, z0, method="Nelder-Mead",
                    options={"maxfev": max_evaluations, "xatol": 0.02, "fatol": 1e-5,
                             "initial_simplex": [z0, z0 + [0.7, 0.0], z0 + [0.0, 0.7]]})
     z = np.clip(res.x, lo, hi)
     k, c = (float(v) for v in np.exp(z))
     after = relative_errors(reference, model_at(z))
-    return RestraintFit(k, c, float(res.fun), start, before, after, count,
+    return RestraintFit(k, c, float(res.fun), start, misfit0, before, after, count,
                         time.perf_counter() - t0)
 
 
@@ -182,7 +186,7 @@ def fit_record(fit: RestraintFit) -> dict:
                      f"{REFERENCE_DURATION_S:g} s, {REFERENCE_RMS:g} m/s2 rms random runs of FE "
                      f"in x and y, outputs {', '.join(FIT_OUTPUTS['x'] + FIT_OUTPUTS['y'])}, "
                      f"{FIT_BAND_HZ[0]:g}-{FIT_BAND_HZ[1]:g} Hz, coherence > {MIN_COHERENCE:g}",
-            "misfit": fit.misfit, "start": list(fit.start),
+            "misfit": fit.misfit, "start": list(fit.start), "misfit_start": fit.misfit_start,
             "mean_relative_difference_before": fit.error_before,
             "mean_relative_difference_after": fit.error_after,
             "evaluations": fit.evaluations, "wall_s": fit.wall_s}

@@ -49,7 +49,9 @@ def test_contract_defaults_are_the_identified_restraints():
     after = record["mean_relative_difference_after"]
     before = record["mean_relative_difference_before"]
     assert record["misfit"] > 0.0 and set(after) == set(before)
-    assert np.mean(list(after.values())) <= np.mean(list(before.values()))
+    # the fit minimises the log misfit (not the mean relative differences, only reported):
+    # the identified restraints are no worse than the contract's starting values by it
+    assert record["misfit"] <= record["misfit_start"]
 
 
 @pytest.mark.slow
@@ -66,3 +68,6 @@ def test_the_record_is_what_the_identification_measures():
     for name, value in record["mean_relative_difference_after"].items():
         assert again[name] == pytest.approx(value, rel=1e-6, abs=1e-9), name
     assert misfit(ref, model) == pytest.approx(record["misfit"], rel=1e-6)
+    k0, c0 = record["start"]
+    start = linearize("MB_shear", {"restraint.stiffness": k0, "restraint.damping": c0})
+    assert misfit(ref, start) == pytest.approx(record["misfit_start"], rel=1e-6)
