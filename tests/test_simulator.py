@@ -49,19 +49,12 @@ def test_static_equilibrium(contact_model, posture, support):
     _assert_at_rest(_zero_run(contact_model, posture=posture, backrest_support=support), 75.0)
 
 
-_RIM_FLICKER = pytest.mark.xfail(strict=True, reason=(
-    "FE: a foam element at the rim of the back's contact patch enters and leaves contact "
-    "every few steps at rest (measured 0.012 m/s2 for 45 kg / 1.5 m, 0.31 m/s2 for "
-    "120 kg / 2.0 m slouched on the low backrest); forces and displacements stay at rest"))
-
-
 @pytest.mark.slow
 @pytest.mark.parametrize("contact_model,mass,stature,posture,support", [
     (cm, m, s, "erect", "high") for cm in CONTACT_MODELS
     for m, s in ((50.0, 1.52), (100.0, 1.87), (120.0, 2.0))] + [
-    (cm, 120.0, 2.0, "slouched", "low") for cm in ("MB_friction", "MB_shear")] + [
-    pytest.param("FE", 45.0, 1.5, "erect", "high", marks=_RIM_FLICKER),
-    pytest.param("FE", 120.0, 2.0, "slouched", "low", marks=_RIM_FLICKER)])
+    (cm, 120.0, 2.0, "slouched", "low") for cm in CONTACT_MODELS] + [
+    ("FE", 45.0, 1.5, "erect", "high")])
 def test_at_rest_for_body_sizes(contact_model, mass, stature, posture, support):
     """From a small woman to a large man the occupant sits still with zero input."""
     r = _zero_run(contact_model, **{"body.mass": mass, "body.stature": stature,
