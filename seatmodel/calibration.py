@@ -20,7 +20,7 @@ pan cushion damping ratio  0.1 - 0.8           foam and soft tissue are strongly
 backrest cushion           (from the foam)     indentation test of the foam (one seat)
 spine axial stiffness      50 - 500 kN/m       lumbar spine and disc in compression
 viscera stiffness          4 - 40 kN/m         abdominal viscera mode 4-10 Hz
-foam Young's modulus       40 - 100 kPa        seat foams (20-150 kPa), up to the explicit step's limit
+foam Young's modulus       40 - 150 kPa        seat foams (20-150 kPa); FE's discrete step has no limit
 trunk reflex kp            100 - 1500 N.m/rad  order of standing-balance gains (PMC5664365)
 neck reflex kp             5 - 150 N.m/rad
 neural lag                 0.02 - 0.12 s       neural delay about 0.1 s

@@ -330,7 +330,7 @@ def _solver_options(contact_model: str) -> dict[str, str]:
         # and left contact every few steps at rest (222 Hz chatter, slouched / low backrest);
         # the elliptic cone with the stiffer foam contact (FOAM_SOLREF) keeps the contact set
         # fixed. The foam flex is integrated implicitly (MuJoCo's discrete integrator): under
-        # the explicit Euler step the calibrated foam (98.5 kPa, damping 0.0025 s) sat at the
+        # the explicit Euler step the earlier calibrated foam (98.5 kPa, 0.0025 s) sat at the
         # step's stability limit (damping_s * E * dt ~ 0.5) and the rim element still entered
         # and left contact at rest (slouched / low backrest, seat.F_z by > 0.5 % of the body
         # weight) and the small-signal response was not linear. discrete refuses noslip; the

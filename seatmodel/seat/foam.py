@@ -64,8 +64,9 @@ class FoamParams:
         ``2 * pi * eta``. Default 0.0025 s gives a material loss of 19.7 % per
         cycle at 2 Hz (eta = 0.031); measured in the check scene (with the
         contact's own dissipation, elliptic cone) 25 %: both inside the 15-30 %
-        hysteresis loss of seat foam (UNVERIFIED-RECALL). It is also the
-        stability limit that matters: under the model's explicit Euler step the
+        hysteresis loss of seat foam (UNVERIFIED-RECALL). Under an explicit
+        Euler step (the FE scene's until 2026-12-15; it now uses ``discrete``,
+        which integrates the flex implicitly and has no such limit) the
         flex diverges once ``damping_s * young_modulus_pa * timestep`` exceeds
         about 0.5 Pa.s2 (measured with the indentation test: 0.008 s diverges at
         96 kPa and 1 ms, 0.005 s at 250 kPa); 0.0025 s keeps the contract's
