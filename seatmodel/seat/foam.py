@@ -38,6 +38,13 @@ from dataclasses import dataclass
 #: Degree-of-freedom parametrisations of a flexcomp that this module supports.
 DOF_CHOICES: tuple[str, ...] = ("full", "trilinear", "quadratic")
 
+#: Default foam damping ``FoamParams.damping_s`` (s): the CONFIRMED (secondary) loss tangent
+#: 0.17 of viscoelastic foam at 1 Hz (Ge C, Rice B (2018) Polymer Testing 72:187-195, as in
+#: /work/shared/reference/foam_properties.csv) matched by the Kelvin-Voigt flex at 1 Hz,
+#: ``beta = eta / (2 pi f)`` = 0.0271 s. Above 1 Hz the flex's loss tangent grows (0.85 at 5 Hz).
+FOAM_DAMPING_S = 0.17 / (2.0 * math.pi * 1.0)
+
+
 @dataclass(frozen=True)
 class FoamParams:
     """Material, geometry and discretisation of the foam backrest block.
@@ -61,19 +68,23 @@ class FoamParams:
         coefficient beta (s), damping matrix ``beta * K``. For a harmonic strain at
         angular frequency w this is a Kelvin-Voigt solid with loss tangent
         ``eta = w * beta`` and loss per cycle over maximum stored energy
-        ``2 * pi * eta``. Default 0.0025 s gives a material loss of 19.7 % per
-        cycle at 2 Hz (eta = 0.031); measured in the check scene (with the
-        contact's own dissipation, elliptic cone) 25 %: both inside the 15-30 %
-        hysteresis loss of seat foam (UNVERIFIED-RECALL). Under an explicit
-        Euler step (the FE scene's until 2026-12-15; it now uses ``discrete``,
-        which integrates the flex implicitly and has no such limit) the
-        flex diverges once ``damping_s * young_modulus_pa * timestep`` exceeds
-        about 0.5 Pa.s2 (measured with the indentation test: 0.008 s diverges at
-        96 kPa and 1 ms, 0.005 s at 250 kPa); 0.0025 s keeps the contract's
-        largest step, 2 ms, stable up to about 100 kPa. The CONFIRMED (secondary)
-        loss factor 0.1 of PU acoustic foam would need 0.008 s, the loss tangent
-        0.17 of viscoelastic foam 0.027 s. Kelvin-Voigt loss grows with frequency,
-        unlike real foam (nearly constant loss): the default is right near 2 Hz.
+        ``2 * pi * eta``. Default :data:`FOAM_DAMPING_S` = 0.17 / (2 pi 1 Hz) =
+        0.0271 s: the CONFIRMED (secondary) loss tangent 0.17 of viscoelastic foam
+        at 1 Hz (Ge & Rice 2018, ``foam_properties.csv``), matched at the frequency
+        it is tabulated at. Kelvin-Voigt loss grows with frequency, unlike real foam
+        (nearly constant loss), so above 1 Hz the model's foam is lossier than the
+        tabulated figure: eta = 0.51 at 3 Hz (FE's lateral sway mode) and 0.85 at
+        5 Hz (the vertical resonance), 5 times the 0.17. The other CONFIRMED
+        (secondary) figure, the loss factor 0.1 of an acoustic PU foam, has no
+        frequency and is for a foam that is not seat foam. Until 2026-12-15 the
+        default was 0.0025 s (eta = 0.031 at 2 Hz), chosen for the 15-30 %
+        hysteresis loss of seat foam (UNVERIFIED-RECALL) and held there by the
+        explicit Euler step, under which the flex diverges once
+        ``damping_s * young_modulus_pa * timestep`` exceeds about 0.5 Pa.s2
+        (measured with the indentation test: 0.008 s diverges at 96 kPa and 1 ms,
+        0.005 s at 250 kPa). The FE scene and the indentation test now use MuJoCo's
+        ``discrete`` integrator, which integrates the flex implicitly and has no
+        such limit.
     friction : float
         Sliding friction coefficient of the foam surface (-). Default 1.2 (GIVEN).
     thickness_m, width_m, height_m : float
@@ -99,7 +110,7 @@ class FoamParams:
     density_kg_m3: float = 55.0
     young_modulus_pa: float = 100e3
     poisson_ratio: float = 0.3
-    damping_s: float = 0.0025
+    damping_s: float = FOAM_DAMPING_S
     friction: float = 1.2
     thickness_m: float = 0.08
     width_m: float = 0.45

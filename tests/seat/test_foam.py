@@ -200,20 +200,22 @@ def test_hysteresis_follows_kelvin_voigt_damping(losses):
     loss, loss_small = losses
     p = FoamParams()
     # The foam's own contribution: the Rayleigh term adds 2 pi (w beta) per cycle,
-    # i.e. 0.9 * 19.7 % between beta and beta / 10. 35 % tolerance: part of the
+    # i.e. 0.9 * 2 pi eta between beta and beta / 10. 35 % tolerance: part of the
     # back's displacement is the contact's own compliance (in series with the foam),
-    # which lowers the loop's loss: measured -14 %.
+    # which lowers the loop's loss: measured 1.81 against 1.92 (-6 %; -14 % at 2.5 ms).
     expected = p.loss_per_cycle(2.0) - dataclasses.replace(p, damping_s=p.damping_s / 10).loss_per_cycle(2.0)
     assert loss - loss_small == pytest.approx(expected, rel=0.35)
 
 
-def test_default_loss_in_seat_foam_band(losses):
-    # Design choice, not validation: the 15-30 % band is UNVERIFIED-RECALL. The
-    # default beta = 2.5 ms is chosen to land in it at 2 Hz (measured ~25 %).
+def test_default_loss_is_the_confirmed_loss_tangent(losses):
+    # The default beta matches the CONFIRMED (secondary) loss tangent 0.17 of viscoelastic
+    # foam at 1 Hz, the frequency it is tabulated at (FOAM_DAMPING_S). It replaced the
+    # 2.5 ms chosen for the UNVERIFIED-RECALL 15-30 % hysteresis band. The check scene's
+    # loop at 2 Hz follows the Kelvin-Voigt loss within the contact's series compliance.
     loss, _ = losses
     p = FoamParams()
-    assert 0.15 <= p.loss_per_cycle(2.0) <= 0.30  # material (Kelvin-Voigt) loss: 19.7 %
-    assert loss == pytest.approx(p.loss_per_cycle(2.0), rel=0.35)  # measured: 15.5 %
+    assert p.loss_factor(1.0) == pytest.approx(0.17, rel=1e-12)
+    assert loss == pytest.approx(p.loss_per_cycle(2.0), rel=0.35)  # measured 1.98, KV 2.14
 
 
 # ---------------------------------------------------------------- (4) friction
