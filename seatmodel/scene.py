@@ -38,9 +38,9 @@ from pathlib import Path
 import numpy as np
 
 from .anthropometry import Anthropometry
-from .body import POSTURES, OccupantLayout, lowest_along, occupant_layout, rot_y
+from .body import POSTURES, OccupantLayout, SegmentFrame, lowest_along, occupant_layout, rot_y
 from .config import ModelConfig
-from .control import ModelTuning, model_tuning, scaled_to_body
+from .control import ModelTuning, PosturalControl, model_tuning, scaled_to_body
 from .interface import G_STANDARD, SEGMENTS_ALL, SEGMENTS_ROT
 
 BASE_MASS_KG = 1e8
@@ -65,8 +65,6 @@ CONTACT_SOLIMP = "0.95 0.99 0.001 0.5 2"
 #: Foam-back contact of ``FE`` (time constant s, damping ratio): stiff against the soft foam
 #: it is in series with; with 5 ms the contact set at rest was not steady (see the cone).
 FOAM_SOLREF = (0.002, 1.0)
-#: Test-only rigid limit: impedance near 1 enforces the contact at acceleration level.
-RIGID_SOLREF, RIGID_SOLIMP = "0.002 1", "0.99999 0.99999 0.001 0.5 2"
 
 #: Restraint points of MB_shear: name -> (occupant site, seat part)
 RESTRAINT_POINTS = (("thigh_l", "pan"), ("thigh_r", "pan"), ("pelvis", "pan"), ("back", "backrest"))
@@ -87,7 +85,6 @@ class SceneInfo:
     restraints: list[tuple[str, str, str, np.ndarray, np.ndarray]] = field(default_factory=list)
     """(actuator name, seat part, occupant site, axis in seat frame, site position at t=0)"""
     seat_parts: tuple[str, ...] = SEAT_PARTS
-    occupant_mass_kg: float = 0.0
 
 
 def _fmt(v) -> str:
@@ -279,48 +276,82 @@ def _fit_occupant(layout: OccupantLayout, fit: SeatFit) -> None:
 
 
 def build_scene(config: ModelConfig, tuning: ModelTuning | None = None) -> SceneInfo:
-    """Generate the MJCF of the occupant on the seat for ``config``."""
-    anthro = Anthropometry(config.body_mass_kg, config.stature_m)
-    layout = occupant_layout(anthro, POSTURES[config.posture])
-    fit = seat_fit(config.posture, config.backrest_support)
-    _fit_occupant(layout, fit)
+    """Generate the MJCF of the occupant on the seat for ``config``: the part builders below,
+    in the order their elements appear in the MJCF."""
     if tuning is None:
         tuning = model_tuning(config.posture, config.contact_model, config.backrest_support)
     # the tuning is that of the reference body; this occupant gets dynamically similar joints
     control = scaled_to_body(tuning.control, config.body_mass_kg, config.stature_m)
-    info = SceneInfo(xml="", config=config, tuning=tuning,
-                     occupant_mass_kg=sum(f.segment.mass_kg for f in layout.frames.values()))
-    cm = config.contact_model
-    fe = cm == "FE"
+    layout, fit = _seated_occupant(config)
+    root = ET.Element("mujoco", model=f"seatmodel_{config.contact_model}_{config.posture}_"
+                                      f"{config.backrest_support}")
+    _options(root, config)
+    _assets(root)
+    world = _worldbody(root)
+    seat = _seat(world, config, tuning, layout)
+    plates = _cushions(seat, config, tuning, layout, fit)
+    bodies = _occupant(world, layout, control)
+    _contact_shapes(bodies, layout, config.contact_model)
+    _occupant_sites(world, bodies, layout)
+    _contact_pairs(root, layout, plates, config)
+    actuator = ET.SubElement(root, "actuator")
+    _drive_actuators(actuator)
+    restraints = _restraints(actuator, bodies, seat, layout, fit, config, tuning)
+    _control_actuators(actuator, layout, control)
+    _sensors(root, [name for name, *_ in restraints])
+    ET.indent(root, space="  ")
+    return SceneInfo(xml=ET.tostring(root, encoding="unicode"), config=config, tuning=tuning,
+                     restraints=restraints)
 
-    root = ET.Element("mujoco", model=f"seatmodel_{cm}_{config.posture}_{config.backrest_support}")
-    ET.SubElement(root, "compiler", angle="radian", autolimits="true")
+
+def _seated_occupant(config: ModelConfig) -> tuple[OccupantLayout, SeatFit]:
+    """The occupant's layout of ``config``, fitted to the seat, and the seat's fit."""
+    layout = occupant_layout(Anthropometry(config.body_mass_kg, config.stature_m),
+                             POSTURES[config.posture])
+    fit = seat_fit(config.posture, config.backrest_support)
+    _fit_occupant(layout, fit)
+    return layout, fit
+
+
+# --- options and assets -------------------------------------------------------------------
+
+def _solver_options(contact_model: str) -> dict[str, str]:
+    """The constraint solver's ``<option>`` attributes of ``contact_model``."""
     # Friction without creep. With many sticking contacts (MB_friction) the friction forces
     # are statically indeterminate and MuJoCo's noslip pass alternates between solutions
     # (250 Hz chatter); there, elliptic cones with a high impratio (stiff friction) and two
     # noslip iterations do it (measured: creep < 0.4 mm and chatter < 0.006 m/s2 in 20 s).
     # Elsewhere only the feet (and the foam) carry friction and noslip removes the creep.
-    solver_opts = dict(tolerance="1e-10", iterations="50", ls_iterations="20",
-                       cone="pyramidal", noslip_iterations="4")
-    if cm == "MB_friction":
+    opts = dict(tolerance="1e-10", iterations="50", ls_iterations="20",
+                cone="pyramidal", noslip_iterations="4")
+    if contact_model == "MB_friction":
         # the stiff friction makes Newton's problem badly conditioned: stopped at 1e-10 it
         # left the friction forces unconverged and a heavy occupant (100 kg, 1.87 m)
         # chattered at rest (0.58 m/s2); 1e-14 costs no measurable time
-        solver_opts.update(cone="elliptic", impratio="60", noslip_iterations="2",
-                           tolerance="1e-14")
-    elif fe:
+        opts.update(cone="elliptic", impratio="60", noslip_iterations="2", tolerance="1e-14")
+    elif contact_model == "FE":
         # on the pyramidal cone a foam element at the rim of the back's contact patch entered
         # and left contact every few steps at rest (222 Hz chatter, slouched / low backrest);
         # the elliptic cone with the stiffer foam contact (FOAM_SOLREF) keeps the contact set
         # fixed in every posture and backrest height
-        solver_opts.update(cone="elliptic")
+        opts.update(cone="elliptic")
+    return opts
+
+
+def _options(root: ET.Element, config: ModelConfig) -> None:
+    """Adds the compiler, the simulation options (step, gravity, solver) and the memory."""
+    ET.SubElement(root, "compiler", angle="radian", autolimits="true")
     opt = ET.SubElement(root, "option", timestep=f"{config.timestep_s:.9g}",
                         gravity=f"0 0 {-G_STANDARD}", integrator="Euler", jacobian="dense",
-                        **solver_opts)
+                        **_solver_options(config.contact_model))
     # autoreset off: an unstable state stays visible (non-finite) to the checks of the
     # simulator and the FMU instead of MuJoCo silently resetting the model to qpos0
     ET.SubElement(opt, "flag", warmstart="enable", autoreset="disable")
     ET.SubElement(root, "size", memory="20M")
+
+
+def _assets(root: ET.Element) -> None:
+    """Adds the offscreen size, the materials and the default geom (no collisions)."""
     visual = ET.SubElement(root, "visual")
     ET.SubElement(visual, "global", offwidth="960", offheight="720")
     asset = ET.SubElement(root, "asset")
@@ -329,107 +360,203 @@ def build_scene(config: ModelConfig, tuning: ModelTuning | None = None) -> Scene
     ET.SubElement(asset, "material", name="contact", rgba="0.9 0.45 0.3 0.6")
     default = ET.SubElement(root, "default")
     ET.SubElement(default, "geom", contype="0", conaffinity="0", group="1")
+
+
+def _worldbody(root: ET.Element) -> ET.Element:
+    """Adds the worldbody with its light, the side camera and the world reference site."""
     world = ET.SubElement(root, "worldbody")
     ET.SubElement(world, "light", pos="1.5 -1.5 2.5", dir="-0.5 0.5 -1", diffuse="0.8 0.8 0.8")
     ET.SubElement(world, "camera", name="side", pos="0.45 -2.3 0.45", xyaxes="1 0 0 0 0.2 1")
     ET.SubElement(world, "site", name="world_ref", pos="0 0 0", size="0.005")
+    return world
 
-    # --- seat base --------------------------------------------------------------------
+
+# --- seat ---------------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class SeatBodies:
+    """The seat's ``<body>`` elements: the driven base and its pan, backrest and floor."""
+
+    base: ET.Element
+    pan: ET.Element
+    backrest: ET.Element
+    floor: ET.Element
+
+
+def _pan_axes() -> np.ndarray:
+    """Frame of the pan surface: local x forward along the surface, local z its normal."""
+    return rot_y(-math.radians(PAN_ANGLE_DEG))
+
+
+def _seat(world: ET.Element, config: ModelConfig, tuning: ModelTuning,
+          layout: OccupantLayout) -> SeatBodies:
+    """Adds the driven seat base with the pan, the backrest (frame or foam) and the floor."""
+    base = _seat_base(world)
+    return SeatBodies(base, _pan(base), _backrest(base, config, tuning), _floor(base, layout))
+
+
+def _seat_base(world: ET.Element) -> ET.Element:
+    """Adds the seat base: a free 1e8 kg body, gravity compensated, with the SRP site."""
     seat = ET.SubElement(world, "body", name="seat", pos="0 0 0", gravcomp="1")
     ET.SubElement(seat, "freejoint", name="seat_free")
     ET.SubElement(seat, "inertial", pos="0 0 0", mass=f"{BASE_MASS_KG:g}",
                   diaginertia=_fmt([BASE_INERTIA_KG_M2] * 3))
     ET.SubElement(seat, "site", name="seat_ref", pos="0 0 0", size="0.01", rgba="1 0 0 1")
-    a, b = math.radians(PAN_ANGLE_DEG), math.radians(BACKREST_ANGLE_DEG)
-    r_pan = rot_y(-a)  # pan frame: local x forward along the surface, local z its normal
-    back_normal = np.array([math.cos(b), 0.0, math.sin(b)])
-    up_back = np.array([-math.sin(b), 0.0, math.cos(b)])
-    r_back = np.column_stack([up_back, [0.0, -1.0, 0.0], back_normal])  # local z = normal
-    height = BACKREST_HEIGHT_M[config.backrest_support]
+    return seat
+
+
+def _pan(seat: ET.Element) -> ET.Element:
+    """Adds the pan body with its frame geom under the pan surface."""
+    r_pan = _pan_axes()
     pan = ET.SubElement(seat, "body", name="pan", pos="0 0 0")
     ET.SubElement(pan, "geom", name="pan_frame", type="box",
                   size=_fmt([PAN_DEPTH_M / 2, PAN_WIDTH_M / 2, 0.03]),
                   pos=_fmt(r_pan @ np.array([PAN_DEPTH_M / 2, 0, -0.06])),
                   quat=_fmt(_quat(r_pan)), material="seat", rgba="0.2 0.22 0.28 1")
+    return pan
+
+
+def _backrest(seat: ET.Element, config: ModelConfig, tuning: ModelTuning) -> ET.Element:
+    """Adds the backrest body: a rigid frame geom, or for ``FE`` the foam block."""
+    back_normal, up_back, r_back = _backrest_axes()
+    height = BACKREST_HEIGHT_M[config.backrest_support]
     backrest = ET.SubElement(seat, "body", name="backrest", pos="0 0 0")
+    if config.contact_model == "FE":
+        _foam(backrest, config, tuning)
+        return backrest
     thickness = 0.06
-    if not fe:
-        ET.SubElement(backrest, "geom", name="backrest_frame", type="box",
-                      size=_fmt([height / 2, 0.25, thickness / 2]),
-                      pos=_fmt(up_back * (height / 2) - back_normal * (thickness / 2 + 0.03)),
-                      quat=_fmt(_quat(r_back)), material="seat", rgba="0.2 0.22 0.28 1")
-    else:
-        from .seat.foam import FoamParams, add_foam_backrest
-        foam = FoamParams(height_m=height, friction=config.friction,
-                          young_modulus_pa=tuning.foam_young_modulus_pa)
-        frame = ET.SubElement(backrest, "body", name="foam_frame",
-                              pos=_fmt(up_back * (height / 2) - back_normal * foam.thickness_m),
-                              quat=_fmt(_quat(r_back)))
-        add_foam_backrest(frame, foam, contype=2, conaffinity=2, solref=FOAM_SOLREF)
+    ET.SubElement(backrest, "geom", name="backrest_frame", type="box",
+                  size=_fmt([height / 2, 0.25, thickness / 2]),
+                  pos=_fmt(up_back * (height / 2) - back_normal * (thickness / 2 + 0.03)),
+                  quat=_fmt(_quat(r_back)), material="seat", rgba="0.2 0.22 0.28 1")
+    return backrest
+
+
+def _foam(backrest: ET.Element, config: ModelConfig, tuning: ModelTuning) -> None:
+    """Adds the ``FE`` foam block (a flex on a frame body) on the backrest."""
+    from .seat.foam import FoamParams, add_foam_backrest
+
+    back_normal, up_back, r_back = _backrest_axes()
+    height = BACKREST_HEIGHT_M[config.backrest_support]
+    foam = FoamParams(height_m=height, friction=config.friction,
+                      young_modulus_pa=tuning.foam_young_modulus_pa)
+    frame = ET.SubElement(backrest, "body", name="foam_frame",
+                          pos=_fmt(up_back * (height / 2) - back_normal * foam.thickness_m),
+                          quat=_fmt(_quat(r_back)))
+    add_foam_backrest(frame, foam, contype=2, conaffinity=2, solref=FOAM_SOLREF)
+
+
+def _floor(seat: ET.Element, layout: OccupantLayout) -> ET.Element:
+    """Adds the floor body with its box 1 mm under the occupant's feet."""
     floor = ET.SubElement(seat, "body", name="floor", pos="0 0 0")
     floor_z = lowest_along(layout.contacts, np.array([0, 0, 1.0]), "floor") - 0.001
     ET.SubElement(floor, "geom", name="floor", type="box", size="0.35 0.35 0.02",
                   pos=_fmt([0.55, 0, floor_z - 0.02]), material="seat")
-    plates = _cushion_plates(layout, fit, r_pan, r_back, up_back)
-    for plate in plates:
-        if fe and plate.part == "backrest":
-            continue
-        parent = pan if plate.part == "pan" else backrest
-        el = ET.SubElement(parent, "body", name=plate.name, pos=_fmt(plate.centre),
-                           quat=_fmt(_quat(plate.rot)), gravcomp="1")
-        if not config.rigid:
-            k, c = tuning.cushion_pan if plate.part == "pan" else tuning.cushion_backrest
-            ET.SubElement(el, "joint", name=f"{plate.name}_tz", type="slide", axis="0 0 1",
-                          stiffness=f"{k * plate.share:.9g}", damping=f"{c * plate.share:.9g}")
-        ET.SubElement(el, "inertial", pos="0 0 0", mass=f"{PLATE_MASS_KG:g}",
-                      diaginertia="1e-3 1e-3 1e-3")
-        ET.SubElement(el, "geom", name=plate.name, type="box", size=_fmt(plate.half),
-                      pos=_fmt([0, 0, -plate.half[2]]), material="seat")
+    return floor
 
-    # --- occupant ---------------------------------------------------------------------
-    rigid = config.rigid
+
+# --- cushions -----------------------------------------------------------------------------
+
+def _cushions(seat: SeatBodies, config: ModelConfig, tuning: ModelTuning,
+              layout: OccupantLayout, fit: SeatFit) -> list[CushionPlate]:
+    """Adds the cushion plates on the pan and (not ``FE``) the backrest, each on a normal
+    spring of its share of the tuning's cushion stiffness and damping; returns all plates."""
+    _, up_back, r_back = _backrest_axes()
+    plates = _cushion_plates(layout, fit, _pan_axes(), r_back, up_back)
+    compliance = {"pan": tuning.cushion_pan, "backrest": tuning.cushion_backrest}
+    parents = {"pan": seat.pan, "backrest": seat.backrest}
+    for plate in plates:
+        if config.contact_model == "FE" and plate.part == "backrest":
+            continue  # the foam is the backrest's cushion
+        _plate(parents[plate.part], plate, *compliance[plate.part])
+    return plates
+
+
+def _plate(parent: ET.Element, plate: CushionPlate, k: float, c: float) -> None:
+    """Adds one cushion plate body on a normal slide joint with its share of the part's
+    stiffness ``k`` (N/m) and damping ``c`` (N.s/m)."""
+    el = ET.SubElement(parent, "body", name=plate.name, pos=_fmt(plate.centre),
+                       quat=_fmt(_quat(plate.rot)), gravcomp="1")
+    ET.SubElement(el, "joint", name=f"{plate.name}_tz", type="slide", axis="0 0 1",
+                  stiffness=f"{k * plate.share:.9g}", damping=f"{c * plate.share:.9g}")
+    ET.SubElement(el, "inertial", pos="0 0 0", mass=f"{PLATE_MASS_KG:g}",
+                  diaginertia="1e-3 1e-3 1e-3")
+    ET.SubElement(el, "geom", name=plate.name, type="box", size=_fmt(plate.half),
+                  pos=_fmt([0, 0, -plate.half[2]]), material="seat")
+
+
+# --- occupant -----------------------------------------------------------------------------
+
+#: Occupant segment carrying each contact shape, by the shape name's first word
+#: (``thigh`` and ``foot`` shapes: the thigh or leg of their side).
+SEGMENT_OF_CONTACT = {"buttock": "pelvis", "sacrum": "pelvis", "lumbar": "lumbar",
+                      "midback": "thorax", "upperback": "thorax", "thigh": "thigh", "foot": "leg"}
+
+
+def _occupant(world: ET.Element, layout: OccupantLayout,
+              control: PosturalControl) -> dict[str, ET.Element]:
+    """Adds the occupant's segment bodies (free pelvis, jointed chain, inertia, skin geoms);
+    returns them by segment name."""
     bodies: dict[str, ET.Element] = {}
     for name, fr in layout.frames.items():
-        parent_el = world if fr.parent is None else bodies[fr.parent]
-        if fr.parent is None:
-            pos, rot = fr.pos, fr.rot
+        parent = world if fr.parent is None else bodies[fr.parent]
+        bodies[name] = _segment(parent, name, fr, layout, control)
+    return bodies
+
+
+def _local_pose(layout: OccupantLayout, fr: SegmentFrame) -> tuple[np.ndarray, np.ndarray]:
+    """Position and rotation of segment frame ``fr`` in its parent's frame."""
+    if fr.parent is None:
+        return fr.pos, fr.rot
+    pf = layout.frames[fr.parent]
+    return pf.rot.T @ (fr.pos - pf.pos), pf.rot.T @ fr.rot
+
+
+def _segment(parent: ET.Element, name: str, fr: SegmentFrame, layout: OccupantLayout,
+             control: PosturalControl) -> ET.Element:
+    """Adds one segment body with its joints (spring-damper from ``control``), inertia and
+    skin geoms."""
+    pos, rot = _local_pose(layout, fr)
+    el = ET.SubElement(parent, "body", name=name, pos=_fmt(pos), quat=_fmt(_quat(rot)))
+    if fr.parent is None:
+        ET.SubElement(el, "freejoint", name="pelvis_free")
+    for jname, jtype, axis in fr.joints:
+        jc = control.joint(jname)
+        ET.SubElement(el, "joint", name=jname, type=jtype, axis=_fmt(axis),
+                      stiffness=f"{jc.stiffness:.9g}", damping=f"{jc.damping:.9g}",
+                      armature="0.002" if jtype == "hinge" else "0.02")
+    inertia = fr.segment.inertia_kg_m2  # sagittal (about y), transverse (about x), long.
+    diag = [inertia[1], inertia[0], inertia[2]] if not name.startswith(("thigh", "leg")) \
+        else [inertia[0], inertia[1], inertia[2]]
+    ET.SubElement(el, "inertial", pos=_fmt(fr.rot.T @ (fr.com - fr.pos)),
+                  mass=f"{fr.segment.mass_kg:.9g}", diaginertia=_fmt(diag))
+    for kind, radius, p0, p1 in fr.visual:
+        l0, l1 = fr.rot.T @ (p0 - fr.pos), fr.rot.T @ (p1 - fr.pos)
+        if kind == "sphere" or np.allclose(l0, l1):
+            ET.SubElement(el, "geom", type="sphere", size=f"{radius:.6g}", pos=_fmt(l0),
+                          material="skin", mass="0")
         else:
-            pf = layout.frames[fr.parent]
-            pos, rot = pf.rot.T @ (fr.pos - pf.pos), pf.rot.T @ fr.rot
-        el = ET.SubElement(parent_el, "body", name=name, pos=_fmt(pos), quat=_fmt(_quat(rot)))
-        bodies[name] = el
-        if fr.parent is None:
-            ET.SubElement(el, "freejoint", name="pelvis_free")
-        for jname, jtype, axis in fr.joints:
-            if rigid:
-                continue
-            jc = control.joint(jname)
-            ET.SubElement(el, "joint", name=jname, type=jtype, axis=_fmt(axis),
-                          stiffness=f"{jc.stiffness:.9g}", damping=f"{jc.damping:.9g}",
-                          armature="0.002" if jtype == "hinge" else "0.02")
-        inertia = fr.segment.inertia_kg_m2  # sagittal (about y), transverse (about x), long.
-        diag = [inertia[1], inertia[0], inertia[2]] if not name.startswith(("thigh", "leg")) \
-            else [inertia[0], inertia[1], inertia[2]]
-        ET.SubElement(el, "inertial", pos=_fmt(fr.rot.T @ (fr.com - fr.pos)),
-                      mass=f"{fr.segment.mass_kg:.9g}", diaginertia=_fmt(diag))
-        for kind, radius, p0, p1 in fr.visual:
-            l0, l1 = fr.rot.T @ (p0 - fr.pos), fr.rot.T @ (p1 - fr.pos)
-            if kind == "sphere" or np.allclose(l0, l1):
-                ET.SubElement(el, "geom", type="sphere", size=f"{radius:.6g}", pos=_fmt(l0),
-                              material="skin", mass="0")
-            else:
-                ET.SubElement(el, "geom", type="capsule", size=f"{radius:.6g}",
-                              fromto=_fmt(np.concatenate([l0, l1])), material="skin", mass="0")
-    seg_of_contact = {"buttock": "pelvis", "sacrum": "pelvis", "lumbar": "lumbar",
-                      "midback": "thorax", "upperback": "thorax", "thigh": "thigh", "foot": "leg"}
+            ET.SubElement(el, "geom", type="capsule", size=f"{radius:.6g}",
+                          fromto=_fmt(np.concatenate([l0, l1])), material="skin", mass="0")
+    return el
+
+
+def _contact_segment(shape_name: str) -> str:
+    """The occupant segment that carries contact shape ``shape_name``."""
+    words = shape_name.split("_")
+    seg = SEGMENT_OF_CONTACT[words[0]]
+    return f"{seg}_{words[1]}" if seg in ("thigh", "leg") else seg
+
+
+def _contact_shapes(bodies: dict[str, ET.Element], layout: OccupantLayout,
+                    contact_model: str) -> None:
+    """Adds the occupant's contact geoms (massless, group 3; the back's collide with the
+    ``FE`` foam)."""
     for c in layout.contacts:
-        key = c.name.split("_")[0]
-        seg = seg_of_contact[key]
-        if seg in ("thigh", "leg"):
-            seg = f"{seg}_{c.name.split('_')[1]}"
+        seg = _contact_segment(c.name)
         fr = layout.frames[seg]
         attrs = dict(name=c.name, material="contact", mass="0", group="3")
-        if fe and c.surface == "backrest":
+        if contact_model == "FE" and c.surface == "backrest":
             attrs.update(contype="2", conaffinity="2")  # collides with the foam flex
         if c.kind == "sphere":
             ET.SubElement(bodies[seg], "geom", type="sphere", size=f"{c.radius:.6g}",
@@ -438,114 +565,186 @@ def build_scene(config: ModelConfig, tuning: ModelTuning | None = None) -> Scene
             l0, l1 = fr.rot.T @ (c.p0 - fr.pos), fr.rot.T @ (c.p1 - fr.pos)
             ET.SubElement(bodies[seg], "geom", type="capsule", size=f"{c.radius:.6g}",
                           fromto=_fmt(np.concatenate([l0, l1])), **attrs)
+
+
+def _occupant_sites(world: ET.Element, bodies: dict[str, ET.Element],
+                    layout: OccupantLayout) -> None:
+    """Adds the measurement sites on the segments and the head-in-space sites (a world-fixed
+    reference aligned with the head at t = 0, and the head's control site)."""
     for sname, (seg, p) in layout.sites.items():
         fr = layout.frames[seg]
         ET.SubElement(bodies[seg], "site", name=sname, pos=_fmt(fr.rot.T @ (p - fr.pos)),
                       size="0.012", rgba="0 0.6 1 1")
-    # head-in-space reference: world-fixed frame aligned with the head at t = 0
     hf = layout.frames["head"]
     ET.SubElement(world, "site", name="head_space_ref", pos=_fmt(hf.com),
                   quat=_fmt(_quat(hf.rot)), size="0.005")
     ET.SubElement(bodies["head"], "site", name="head_ctrl", pos=_fmt(hf.rot.T @ (hf.com - hf.pos)),
                   size="0.005")
 
-    # --- contact pairs --------------------------------------------------------------------
-    contact_el = ET.SubElement(root, "contact")
-    plate_of = {shape: p.name for p in plates for shape in p.shapes}
-    for c in layout.contacts:
-        part = c.surface
-        if part == "floor":
-            if rigid:  # a rigid body on pan, backrest and floor at once is wedged
-                continue
-            geom2, mu = "floor", max(config.friction, 1.0)
-        elif c.name in plate_of and not (fe and part == "backrest"):
-            geom2 = plate_of[c.name]
-            mu = config.friction if cm == "MB_friction" else 0.0
-        else:
-            continue
-        if rigid:
-            mu = 2.0
-        # the friction model follows from the contact model, never from the friction value,
-        # so that contact.friction changes numbers only (0 is frictionless on condim 3)
-        frictional = rigid or part == "floor" or cm == "MB_friction"
-        mu_attr = mu if frictional else 1e-6
-        ET.SubElement(contact_el, "pair", name=f"{c.name}-{geom2}", geom1=c.name, geom2=geom2,
-                      condim="3" if frictional else "1",
-                      friction=f"{mu_attr:.9g} {mu_attr:.9g} 0.005 0.0001 0.0001",
-                      solref=RIGID_SOLREF if rigid else CONTACT_SOLREF,
-                      solreffriction=RIGID_SOLREF if rigid else FRICTION_SOLREF,
-                      solimp=RIGID_SOLIMP if rigid else CONTACT_SOLIMP)
 
-    # --- restraint points -------------------------------------------------------------------
-    pan_axes = {"x": r_pan[:, 0], "y": np.array([0.0, 1.0, 0.0])}
-    back_axes = {"u": up_back, "y": np.array([0.0, 1.0, 0.0])}
-    contact_pts = {}
-    for side in ("l", "r"):
-        th = next(c for c in layout.contacts if c.name == f"thigh_{side}")
-        contact_pts[f"thigh_{side}"] = (f"thigh_{side}", 0.5 * (th.p0 + th.p1)
-                                        - np.array([0, 0, th.radius]))
-    bl = [c for c in layout.contacts if c.name.startswith("buttock")]
-    contact_pts["pelvis"] = ("pelvis", 0.5 * (bl[0].p0 + bl[1].p0) - np.array([0, 0, bl[0].radius]))
-    top = next(c for c in layout.contacts if c.name == fit.back_restraint_shape)
-    contact_pts["back"] = ({"sacrum": "pelvis", "lumbar_back": "lumbar"}.get(top.name, "thorax"),
-                           top.p0 + 0.0 * top.p1 - back_normal * top.radius
-                           if top.p1 is None else 0.5 * (top.p0 + top.p1) - back_normal * top.radius)
-    actuator = ET.SubElement(root, "actuator")
-    for k, axis in enumerate(("x", "y", "z", "rx", "ry", "rz")):
+# --- contact pairs ------------------------------------------------------------------------
+
+def _pair_friction(config: ModelConfig, surface: str) -> float | None:
+    """Friction coefficient of a body contact on ``surface``; None for a frictionless one.
+
+    The friction model follows from the contact model, never from the friction value, so
+    that ``contact.friction`` changes numbers only (0 is frictionless on condim 3). Feet keep
+    friction on the floor in every model."""
+    if surface == "floor":
+        return max(config.friction, 1.0)
+    return config.friction if config.contact_model == "MB_friction" else None
+
+
+def _contact_pairs(root: ET.Element, layout: OccupantLayout, plates: list[CushionPlate],
+                   config: ModelConfig) -> None:
+    """Adds the ``<contact>`` pairs of the occupant's shapes with the cushion plates and the
+    floor (not the ``FE`` backrest: its foam collides by contype)."""
+    contact = ET.SubElement(root, "contact")
+    plate_of = {shape: p.name for p in plates for shape in p.shapes
+                if not (config.contact_model == "FE" and p.part == "backrest")}
+    for c in layout.contacts:
+        geom2 = "floor" if c.surface == "floor" else plate_of.get(c.name)
+        if geom2 is None:
+            continue
+        _pair(contact, c.name, geom2, _pair_friction(config, c.surface))
+
+
+def _pair(contact: ET.Element, geom1: str, geom2: str, mu: float | None) -> None:
+    """Adds one hard contact pair: condim 3 with friction ``mu``, or frictionless condim 1."""
+    mu_attr = 1e-6 if mu is None else mu
+    ET.SubElement(contact, "pair", name=f"{geom1}-{geom2}", geom1=geom1, geom2=geom2,
+                  condim="1" if mu is None else "3",
+                  friction=f"{mu_attr:.9g} {mu_attr:.9g} 0.005 0.0001 0.0001",
+                  solref=CONTACT_SOLREF, solreffriction=FRICTION_SOLREF, solimp=CONTACT_SOLIMP)
+
+
+# --- actuators: seat drive, restraints, postural control ----------------------------------
+
+def _drive_actuators(actuator: ET.Element) -> None:
+    """Adds the six seat-base drive motors (x, y, z, rx, ry, rz) whose gears are the base's
+    mass or inertia, so that their controls are accelerations."""
+    for k, name in enumerate(DRIVE_ACTUATORS):
         gear = np.zeros(6)
         gear[k] = BASE_MASS_KG if k < 3 else BASE_INERTIA_KG_M2
-        ET.SubElement(actuator, "motor", name=f"drive_{axis}", site="seat_ref", gear=_fmt(gear))
-    restraint_specs = []
-    if cm in ("MB_shear", "FE") and not rigid:
-        for point, part in RESTRAINT_POINTS:
-            if fe and part == "backrest":
-                continue
-            axes = pan_axes if part == "pan" else back_axes
-            for ax_name, axis in axes.items():
-                restraint_specs.append((point, part, ax_name, axis, config.restraint_stiffness_n_per_m,
-                                        config.restraint_damping_n_s_per_m))
-    elif cm == "MB_friction" and not rigid:
-        for point in ("thigh_l", "thigh_r", "pelvis"):
-            restraint_specs.append((point, "pan", "y", np.array([0.0, 1.0, 0.0]),
-                                    WEAK_SPRING_N_PER_M, WEAK_SPRING_N_S_PER_M))
-    for point, part, ax_name, axis, k, c in restraint_specs:
-        seg, p = contact_pts[point]
-        fr = layout.frames[seg]
-        site = f"rst_{point}_{ax_name}"
-        # site frame on the body and reference frame on the seat share the restraint axes
-        axis = axis / np.linalg.norm(axis)
-        other = np.array([0.0, 0.0, 1.0]) if abs(axis[2]) < 0.9 else np.array([1.0, 0.0, 0.0])
-        e2 = np.cross(other, axis)
-        e2 /= np.linalg.norm(e2)
-        rot = np.column_stack([axis, e2, np.cross(axis, e2)])
-        ET.SubElement(bodies[seg], "site", name=site, pos=_fmt(fr.rot.T @ (p - fr.pos)),
-                      quat=_fmt(_quat(fr.rot.T @ rot)), size="0.006")
-        ET.SubElement(seat if part == "pan" else backrest, "site", name=f"{site}_ref", pos=_fmt(p),
-                      quat=_fmt(_quat(rot)), size="0.006")
-        name = f"restraint_{point}_{ax_name}"
-        ET.SubElement(actuator, "general", name=name, site=site, refsite=f"{site}_ref",
-                      gear="1 0 0 0 0 0", gaintype="fixed", gainprm="0", biastype="affine",
-                      biasprm=f"0 {-k:.9g} {-c:.9g}")
-        info.restraints.append((name, part, site, axis.copy(), p.copy()))
-    lag = control.neural_lag_s
-    if not rigid:
-        for fr in layout.frames.values():
-            for jname, jtype, _ in fr.joints:
-                if jtype != "hinge":
-                    continue
-                jc = control.joint(jname)
-                ET.SubElement(actuator, "dcmotor", name=f"pid_{jname}", joint=jname, input="pos",
-                              motorconst="1", resistance="1", inductance=f"0 {lag:.9g}",
-                              controller=f"{jc.kp:.9g} {jc.ki:.9g} {jc.kd:.9g} 0 0 0")
-        for k, axis in enumerate(("x", "y", "z")):
-            gear = np.zeros(6)
-            gear[3 + k] = 1.0
-            ET.SubElement(actuator, "dcmotor", name=f"head_space_{axis}", site="head_ctrl",
-                          refsite="head_space_ref", gear=_fmt(gear), input="pos",
-                          motorconst="1", resistance="1", inductance=f"0 {lag:.9g}",
-                          controller=f"{control.head_kp:.9g} 0 {control.head_kd:.9g} 0 0 0")
+        ET.SubElement(actuator, "motor", name=name, site="seat_ref", gear=_fmt(gear))
 
-    # --- sensors -------------------------------------------------------------------------
+
+_Y_AXIS = np.array([0.0, 1.0, 0.0])
+
+
+def _restraint_points(layout: OccupantLayout, fit: SeatFit) -> dict[str, tuple[str, np.ndarray]]:
+    """Restraint point -> (occupant segment, seat-frame position on the seat surface): the
+    thighs' middles, the mid buttocks, and the back shape of ``fit``."""
+    back_normal = _backrest_axes()[0]
+    shapes = {c.name: c for c in layout.contacts}
+    points = {}
+    for side in ("l", "r"):
+        th = shapes[f"thigh_{side}"]
+        points[f"thigh_{side}"] = (f"thigh_{side}", 0.5 * (th.p0 + th.p1)
+                                   - np.array([0, 0, th.radius]))
+    bl = [c for c in layout.contacts if c.name.startswith("buttock")]
+    points["pelvis"] = ("pelvis", 0.5 * (bl[0].p0 + bl[1].p0) - np.array([0, 0, bl[0].radius]))
+    top = shapes[fit.back_restraint_shape]
+    points["back"] = ({"sacrum": "pelvis", "lumbar_back": "lumbar"}.get(top.name, "thorax"),
+                      top.p0 + 0.0 * top.p1 - back_normal * top.radius
+                      if top.p1 is None else 0.5 * (top.p0 + top.p1) - back_normal * top.radius)
+    return points
+
+
+RestraintSpec = tuple[str, str, str, np.ndarray, float, float]
+"""(restraint point, seat part, axis name, axis in seat frame, stiffness N/m, damping N.s/m)"""
+
+
+def _shear_restraints(config: ModelConfig, tuning: ModelTuning) -> list[RestraintSpec]:
+    """``MB_shear``: the four points in both in-plane axes, ``restraint.*`` each."""
+    axes = {"pan": {"x": _pan_axes()[:, 0], "y": _Y_AXIS},
+            "backrest": {"u": _backrest_axes()[1], "y": _Y_AXIS}}
+    return [(point, part, ax_name, axis, config.restraint_stiffness_n_per_m,
+             config.restraint_damping_n_s_per_m)
+            for point, part in RESTRAINT_POINTS for ax_name, axis in axes[part].items()]
+
+
+def _pan_restraints(config: ModelConfig, tuning: ModelTuning) -> list[RestraintSpec]:
+    """``FE``: those of ``MB_shear`` at the pan points only (the foam holds the back)."""
+    return [spec for spec in _shear_restraints(config, tuning) if spec[1] == "pan"]
+
+
+def _weak_lateral_springs(config: ModelConfig, tuning: ModelTuning) -> list[RestraintSpec]:
+    """``MB_friction``: weak lateral springs at the thighs and the pelvis (no drift)."""
+    return [(point, "pan", "y", _Y_AXIS.copy(), WEAK_SPRING_N_PER_M, WEAK_SPRING_N_S_PER_M)
+            for point in ("thigh_l", "thigh_r", "pelvis")]
+
+
+RESTRAINTS_OF = {"MB_shear": _shear_restraints, "FE": _pan_restraints,
+                 "MB_friction": _weak_lateral_springs}
+"""Contact model -> its restraint springs."""
+
+
+def _restraints(actuator: ET.Element, bodies: dict[str, ET.Element], seat: SeatBodies,
+                layout: OccupantLayout, fit: SeatFit, config: ModelConfig,
+                tuning: ModelTuning) -> list[tuple[str, str, str, np.ndarray, np.ndarray]]:
+    """Adds the contact model's restraint springs (a site pair and an affine actuator each);
+    returns them as :attr:`SceneInfo.restraints`."""
+    points = _restraint_points(layout, fit)
+    out = []
+    for point, part, ax_name, axis, k, c in RESTRAINTS_OF[config.contact_model](config, tuning):
+        seg, p = points[point]
+        ref_parent = seat.base if part == "pan" else seat.backrest
+        out.append(_restraint(actuator, bodies[seg], ref_parent, layout.frames[seg],
+                              f"{point}_{ax_name}", part, axis, p, k, c))
+    return out
+
+
+def _restraint(actuator: ET.Element, body: ET.Element, ref_parent: ET.Element,
+               fr: SegmentFrame, name: str, part: str, axis: np.ndarray, p: np.ndarray,
+               k: float, c: float) -> tuple[str, str, str, np.ndarray, np.ndarray]:
+    """Adds one restraint: a site on the body and a reference site on the seat at ``p``
+    sharing the restraint axes, and a spring-damper (``k`` N/m, ``c`` N.s/m) along ``axis``."""
+    site = f"rst_{name}"
+    axis = axis / np.linalg.norm(axis)
+    other = np.array([0.0, 0.0, 1.0]) if abs(axis[2]) < 0.9 else np.array([1.0, 0.0, 0.0])
+    e2 = np.cross(other, axis)
+    e2 /= np.linalg.norm(e2)
+    rot = np.column_stack([axis, e2, np.cross(axis, e2)])
+    ET.SubElement(body, "site", name=site, pos=_fmt(fr.rot.T @ (p - fr.pos)),
+                  quat=_fmt(_quat(fr.rot.T @ rot)), size="0.006")
+    ET.SubElement(ref_parent, "site", name=f"{site}_ref", pos=_fmt(p),
+                  quat=_fmt(_quat(rot)), size="0.006")
+    actuator_name = f"restraint_{name}"
+    ET.SubElement(actuator, "general", name=actuator_name, site=site, refsite=f"{site}_ref",
+                  gear="1 0 0 0 0 0", gaintype="fixed", gainprm="0", biastype="affine",
+                  biasprm=f"0 {-k:.9g} {-c:.9g}")
+    return actuator_name, part, site, axis.copy(), p.copy()
+
+
+def _control_actuators(actuator: ET.Element, layout: OccupantLayout,
+                       control: PosturalControl) -> None:
+    """Adds the postural control: a lagged PID on every hinge and the head-in-space PD."""
+    lag = control.neural_lag_s
+    for fr in layout.frames.values():
+        for jname, jtype, _ in fr.joints:
+            if jtype != "hinge":
+                continue
+            jc = control.joint(jname)
+            ET.SubElement(actuator, "dcmotor", name=f"pid_{jname}", joint=jname, input="pos",
+                          motorconst="1", resistance="1", inductance=f"0 {lag:.9g}",
+                          controller=f"{jc.kp:.9g} {jc.ki:.9g} {jc.kd:.9g} 0 0 0")
+    for k, axis in enumerate(("x", "y", "z")):
+        gear = np.zeros(6)
+        gear[3 + k] = 1.0
+        ET.SubElement(actuator, "dcmotor", name=f"head_space_{axis}", site="head_ctrl",
+                      refsite="head_space_ref", gear=_fmt(gear), input="pos",
+                      motorconst="1", resistance="1", inductance=f"0 {lag:.9g}",
+                      controller=f"{control.head_kp:.9g} 0 {control.head_kd:.9g} 0 0 0")
+
+
+# --- sensors ------------------------------------------------------------------------------
+
+def _sensors(root: ET.Element, restraint_actuators: list[str]) -> None:
+    """Adds the sensors: per segment site its acceleration and seat-frame position, per
+    rotating segment its angular velocity, acceleration and seat-frame orientation, the
+    seat's pose, the net contact force and torque on each seat part, and each restraint's
+    force."""
     sensor = ET.SubElement(root, "sensor")
     for s in SEGMENTS_ALL:
         ET.SubElement(sensor, "framelinacc", name=f"{s}-acc", objtype="site", objname=s)
@@ -561,14 +760,11 @@ def build_scene(config: ModelConfig, tuning: ModelTuning | None = None) -> Scene
                       reftype="site", refname="seat_ref")
     ET.SubElement(sensor, "framequat", name="seat-quat", objtype="site", objname="seat_ref")
     ET.SubElement(sensor, "framepos", name="seat-pos", objtype="site", objname="seat_ref")
-    for part in ("pan", "backrest", "floor"):
+    for part in SEAT_PARTS:
         ET.SubElement(sensor, "contact", name=f"{part}-contact", subtree1="pelvis",
                       subtree2=part, data="force torque pos", reduce="netforce")
-    for name, *_ in info.restraints:
+    for name in restraint_actuators:
         ET.SubElement(sensor, "actuatorfrc", name=f"{name}-force", actuator=name)
-    ET.indent(root, space="  ")
-    info.xml = ET.tostring(root, encoding="unicode")
-    return info
 
 
 def export_scene(config: ModelConfig, path: str | Path) -> Path:
