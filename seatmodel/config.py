@@ -11,7 +11,7 @@ same table's min/max, generated into its ``config.h``.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Mapping
 
 from .interface import ENUMERATIONS, PARAMETER_BY_NAME, enum_name
@@ -86,8 +86,7 @@ class ModelConfig:
     Attributes carry SI units: ``body_mass_kg`` (kg), ``stature_m`` (m), ``friction`` (-),
     ``restraint_stiffness_n_per_m`` (N/m), ``restraint_damping_n_s_per_m`` (N.s/m),
     ``timestep_s`` (s). Defaults and ranges are the contract's (:data:`FIELD_OF` maps the
-    FMU names); a value outside raises ``ValueError``. ``rigid`` is a test-only switch:
-    joints locked and contacts made stiff, for the rigid-body limit.
+    FMU names); a value outside raises ``ValueError``.
     """
 
     contact_model: str = _default("contact_model")  # type: ignore[assignment]
@@ -99,7 +98,6 @@ class ModelConfig:
     restraint_stiffness_n_per_m: float = _default("restraint.stiffness")  # type: ignore[assignment]
     restraint_damping_n_s_per_m: float = _default("restraint.damping")  # type: ignore[assignment]
     timestep_s: float = _default("solver.dt")  # type: ignore[assignment]
-    rigid: bool = field(default=False)
 
     def __post_init__(self) -> None:
         for name, attr in FIELD_OF.items():
@@ -111,7 +109,7 @@ class ModelConfig:
 
 
 def model_config(parameters: Mapping[str, object] | None = None,
-                 contact_model: str | int | None = None, *, rigid: bool = False) -> ModelConfig:
+                 contact_model: str | int | None = None) -> ModelConfig:
     """Check FMU-named ``parameters`` (:func:`check_parameter`) and return the
     :class:`ModelConfig`. ``contact_model``, if given, is the ``contact_model`` parameter
     (``ValueError`` if ``parameters`` has another)."""
@@ -121,7 +119,7 @@ def model_config(parameters: Mapping[str, object] | None = None,
                                           != check_parameter("contact_model", contact_model)):
             raise ValueError("contact_model given twice with different values")
         params["contact_model"] = contact_model
-    kwargs: dict[str, object] = {"rigid": rigid}
+    kwargs: dict[str, object] = {}
     for name, value in params.items():
         kwargs[FIELD_OF.get(name, name)] = check_parameter(name, value)
     return ModelConfig(**kwargs)  # type: ignore[arg-type]

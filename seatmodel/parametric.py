@@ -72,10 +72,10 @@ def at_defaults(config: ModelConfig) -> bool:
                for name, attr in _CONTINUOUS.items())
 
 
-def _default_config(contact_model: str, posture: str, support: str, rigid: bool) -> ModelConfig:
+def _default_config(contact_model: str, posture: str, support: str) -> ModelConfig:
     values = {_CONTINUOUS[name]: float(PARAMETER_BY_NAME[name].start) for name in _CONTINUOUS}
     return ModelConfig(contact_model=contact_model, posture=posture, backrest_support=support,
-                       rigid=rigid, **values)
+                       **values)
 
 
 @dataclass(frozen=True)
@@ -164,13 +164,13 @@ def _sample_configs(base: ModelConfig, n: int, seed: int) -> list[ModelConfig]:
 
 
 def fit_parametric_model(contact_model: str, posture: str, backrest_support: str,
-                         tuning: ModelTuning, rigid: bool = False) -> ParametricModel:
+                         tuning: ModelTuning) -> ParametricModel:
     """Fit and check the :class:`ParametricModel` of one combination (see the module doc).
 
     Raises ``ValueError`` if a build changes the MJCF's structure or a number does not follow
     the features within the MJCF's printed precision.
     """
-    base = _default_config(contact_model, posture, backrest_support, rigid)
+    base = _default_config(contact_model, posture, backrest_support)
     pieces0, tokens0 = _split(build_scene(base, tuning).xml)
     v0 = np.array([float(t) for t in tokens0])
     phi0 = features(base)
@@ -241,17 +241,17 @@ def _rejoin(pieces: list[str], tokens: list[str], varying: np.ndarray) -> list[s
 
 
 @functools.lru_cache(maxsize=64)
-def _cached(contact_model: str, posture: str, backrest_support: str, tuning_json: str,
-            rigid: bool) -> ParametricModel:
+def _cached(contact_model: str, posture: str, backrest_support: str,
+            tuning_json: str) -> ParametricModel:
     tuning = ModelTuning.from_dict(json.loads(tuning_json))
-    return fit_parametric_model(contact_model, posture, backrest_support, tuning, rigid)
+    return fit_parametric_model(contact_model, posture, backrest_support, tuning)
 
 
 def parametric_model(contact_model: str, posture: str, backrest_support: str,
-                     tuning: ModelTuning | None = None, rigid: bool = False) -> ParametricModel:
+                     tuning: ModelTuning | None = None) -> ParametricModel:
     """The :class:`ParametricModel` of a combination with ``tuning`` (default: the shipped
     calibration); fitted once per process and combination."""
     if tuning is None:
         tuning = model_tuning(posture, contact_model, backrest_support)
     key = json.dumps(tuning.to_dict(), sort_keys=True)
-    return _cached(contact_model, posture, backrest_support, key, rigid)
+    return _cached(contact_model, posture, backrest_support, key)

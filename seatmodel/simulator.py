@@ -351,8 +351,10 @@ class Simulator:
     parameters : mapping, optional
         FMU-named parameters (``contact_model``, ``body.mass`` ...); checked by
         :func:`seatmodel.config.model_config`.
-    rigid : bool
-        Test-only: locked joints and stiff contacts (rigid-body limit).
+    xml : str, optional
+        A ready MJCF of this configuration to run instead of the one generated from it (a
+        variant made by editing :func:`seatmodel.scene.build_scene`'s MJCF, e.g. the
+        tests' rigid-body limit); it must keep the scene's drive actuators and sensors.
     tuning : ModelTuning, optional
         Postural-control and compliance parameters; default: the shipped (calibrated) ones
         of the configuration (:func:`seatmodel.control.model_tuning`).
@@ -366,16 +368,18 @@ class Simulator:
     output_names = OUTPUT_NAMES
 
     def __init__(self, parameters: Mapping[str, object] | None = None, *,
-                 contact_model: str | None = None, rigid: bool = False,
+                 contact_model: str | None = None, xml: str | None = None,
                  config: ModelConfig | None = None, tuning: ModelTuning | None = None,
                  settled_cache: bool = True) -> None:
-        self.config = config or model_config(parameters, contact_model, rigid=rigid)
+        self.config = config or model_config(parameters, contact_model)
         c = self.config
-        if at_defaults(c):  # the program's text compiles to this very model (no fit needed)
+        if xml is not None:
+            self.xml = xml
+        elif at_defaults(c):  # the program's text compiles to this very model (no fit needed)
             self.xml = build_scene(c, tuning).xml
         else:
             self.xml = parametric_model(c.contact_model, c.posture, c.backrest_support,
-                                        tuning=tuning, rigid=c.rigid).xml(c)
+                                        tuning=tuning).xml(c)
         self.model = mujoco.MjModel.from_xml_string(self.xml)
         self.data = mujoco.MjData(self.model)
         self._drive = np.array([self.model.actuator(n).id for n in DRIVE_ACTUATORS])
@@ -681,7 +685,7 @@ def _check_inputs(time: np.ndarray, seat_acc: np.ndarray) -> float:
 
 
 def simulate(time, seat_acc, contact_model: str = "MB_shear",
-             parameters: Mapping[str, object] | None = None, *, rigid: bool = False,
+             parameters: Mapping[str, object] | None = None, *, xml: str | None = None,
              tuning: ModelTuning | None = None, settled_cache: bool = True) -> Result:
     """Run the occupant model on a seat acceleration record.
 
@@ -695,8 +699,9 @@ def simulate(time, seat_acc, contact_model: str = "MB_shear",
     contact_model : {"MB_friction", "MB_shear", "FE"}
     parameters : dict, optional
         FMU-named parameters (``body.mass``, ``posture`` ...).
-    rigid : bool
-        Test-only rigid-body limit (locked joints, stiff contacts).
+    xml : str, optional
+        A ready MJCF of the configuration instead of the generated one (see
+        :class:`Simulator`).
     tuning : ModelTuning, optional
         Calibration hook: other postural-control and compliance parameters.
     settled_cache : bool
@@ -711,7 +716,7 @@ def simulate(time, seat_acc, contact_model: str = "MB_shear",
     time = np.asarray(time, dtype=float)
     seat_acc = np.asarray(seat_acc, dtype=float)
     dt = _check_inputs(time, seat_acc)
-    sim = Simulator(parameters, contact_model=contact_model, rigid=rigid, tuning=tuning,
+    sim = Simulator(parameters, contact_model=contact_model, xml=xml, tuning=tuning,
                     settled_cache=settled_cache)
     return _run(sim, time, seat_acc, dt)
 

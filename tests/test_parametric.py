@@ -33,7 +33,7 @@ def _compiled(xml: str) -> mujoco.MjModel:
 @pytest.mark.parametrize("cm,posture,support", list(itertools.product(
     CONTACT_MODELS, POSTURES, BACKREST_SUPPORTS)))
 def test_default_parameters_give_the_builders_model_exactly(cm, posture, support):
-    config = _default_config(cm, posture, support, rigid=False)
+    config = _default_config(cm, posture, support)
     got = _compiled(parametric_model(cm, posture, support).xml(config))
     want = _compiled(build_scene(config).xml)
     for name in FIELDS:

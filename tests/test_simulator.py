@@ -9,11 +9,14 @@ import numpy as np
 import pytest
 
 from seatmodel.analysis import transmissibility
-from seatmodel.config import BACKREST_SUPPORTS, CONTACT_MODELS, POSTURES
+from seatmodel.config import BACKREST_SUPPORTS, CONTACT_MODELS, POSTURES, ModelConfig
 from seatmodel.errors import SimulationError
 from seatmodel.excitation import lab_input, random_noise
 from seatmodel.interface import G_STANDARD, OUTPUT_NAMES
+from seatmodel.scene import build_scene
 from seatmodel.simulator import Simulator, run_from_rest, settled_cache_dir, settled_key, simulate
+
+from rigid import rigid_xml
 
 FS = 1000.0
 
@@ -77,7 +80,8 @@ def test_rigid_limit(axis):
     """Joints locked and contacts stiff: the pelvis moves with the seat (T = 1 within 2 %)."""
     t = np.arange(int(30 * FS)) / FS
     acc = lab_input(random_noise(30.0, FS, rms=0.3, seed=1), axis)
-    r = simulate(t, acc, "MB_shear", rigid=True)
+    rigid = rigid_xml(build_scene(ModelConfig("MB_shear")).xml)
+    r = simulate(t, acc, "MB_shear", xml=rigid)
     f, h, coh = transmissibility(r[f"seat.a_{axis}"], r[f"pelvis.a_{axis}"], FS)
     band = (f >= 0.5) & (f <= 12.0)
     assert np.all(np.abs(np.abs(h[band]) - 1.0) < 0.02)
