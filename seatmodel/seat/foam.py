@@ -35,22 +35,6 @@ import math
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 
-#: Reference values copied from ``shared/reference/foam_properties.csv`` (the
-#: package must not read /work/shared at run time): (item, value, unit, status).
-FOAM_REFERENCE: tuple[tuple[str, str, str, str], ...] = (
-    ("viscoelastic foam storage modulus (low strain rate)", "200", "kPa",
-     "CONFIRMED (secondary; Ge & Rice 2018 Polymer Testing 72:187-195, as cited)"),
-    ("viscoelastic foam loss tangent at 1 Hz", "0.17", "-", "CONFIRMED (secondary)"),
-    ("acoustic PU foam density / E / nu / loss factor", "33 / 130 / 0.3 / 0.1",
-     "kg/m3 / kPa / - / -", "CONFIRMED (secondary; acoustic foam, not seat foam)"),
-    ("project FE backrest", "1523 tetra elements; friction 1.2", "-", "GIVEN"),
-    ("typical moulded HR automotive foam density", "45-70", "kg/m3", "UNVERIFIED-RECALL"),
-    ("typical compression (linear-region) modulus of seat foam", "20-150", "kPa",
-     "UNVERIFIED-RECALL"),
-    ("typical hysteresis loss (ASTM D3574 / ISO 3386 loop)", "15-30", "%",
-     "UNVERIFIED-RECALL"),
-)
-
 #: Degree-of-freedom parametrisations of a flexcomp that this module supports.
 DOF_CHOICES: tuple[str, ...] = ("full", "trilinear", "quadratic")
 
