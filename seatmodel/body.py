@@ -9,7 +9,8 @@ the body and tests check it without MuJoCo.
 Segment frames: the origin sits at the segment's proximal joint; local z runs along the
 segment (upwards for the axial segments, hip-to-knee for thighs, knee-to-ankle for legs);
 local y is lateral (left). Joints are named ``<joint>_<axis>`` with the axis in the
-segment's local frame (``l5_ry`` is lumbar flexion-extension, ``l5_rx`` lateral bending).
+segment's local frame (``l5_ry`` is lumbar flexion-extension, ``l5_rx`` lateral bending);
+each segment's joints are those of :data:`seatmodel.names.SEGMENT_JOINTS`.
 """
 
 from __future__ import annotations
@@ -20,8 +21,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .anthropometry import Anthropometry, Segment
-
-SIDES = ("l", "r")
+from .names import SEGMENT_JOINTS, SIDES, joint_dof
 
 
 @dataclass(frozen=True)
@@ -100,6 +100,15 @@ class OccupantLayout:
         self.sites = {n: (s, p + shift) for n, (s, p) in self.sites.items()}
 
 
+def _joints(segment: str) -> tuple[tuple[str, str, np.ndarray], ...]:
+    """(name, "hinge"|"slide", local axis) of the joints of ``segment`` (the table of names)."""
+    out = []
+    for name in SEGMENT_JOINTS[segment]:
+        kind, axis = joint_dof(name)
+        out.append((name, kind, np.eye(3)[axis]))
+    return tuple(out)
+
+
 def rot_y(angle_rad: float) -> np.ndarray:
     """Rotation matrix about y (right-handed)."""
     c, s = math.cos(angle_rad), math.sin(angle_rad)
@@ -115,7 +124,6 @@ def occupant_layout(anthro: Anthropometry, posture: PostureGeometry) -> Occupant
     """Layout of the occupant with the mid hip joint centre at the origin."""
     s = anthro.length_scale
     seg = anthro.segments()
-    ex, ey, ez = np.eye(3)
     frames: dict[str, SegmentFrame] = {}
     contacts: list[ContactShape] = []
     sites: dict[str, tuple[str, np.ndarray]] = {}
@@ -129,8 +137,9 @@ def occupant_layout(anthro: Anthropometry, posture: PostureGeometry) -> Occupant
     len_p = seg["pelvis"].length_m
     frames["pelvis"] = SegmentFrame(
         "pelvis", None, o_p, r_p, seg["pelvis"],
-        local(r_p, o_p, [-0.01 * s, 0, (1 - seg["pelvis"].com_frac) * len_p]), joints=())
-    for side, sy in (("l", 1.0), ("r", -1.0)):
+        local(r_p, o_p, [-0.01 * s, 0, (1 - seg["pelvis"].com_frac) * len_p]),
+        joints=_joints("pelvis"))
+    for side, sy in zip(SIDES, (1.0, -1.0)):
         contacts.append(ContactShape(f"buttock_{side}", "sphere", 0.060 * s,
                                      local(r_p, o_p, [-0.035 * s, sy * 0.055 * s, -0.030 * s]),
                                      None, "pan"))
@@ -148,7 +157,7 @@ def occupant_layout(anthro: Anthropometry, posture: PostureGeometry) -> Occupant
     frames["lumbar"] = SegmentFrame(
         "lumbar", "pelvis", o_l, r_l, seg["lumbar"],
         local(r_l, o_l, [0.03 * s, 0, 0.55 * len_l]),
-        joints=(("l5_ry", "hinge", ey), ("l5_rx", "hinge", ex), ("spine_tz", "slide", ez)))
+        joints=_joints("lumbar"))
     frames["lumbar"].visual.append(("capsule", 0.10 * s, local(r_l, o_l, [0.02 * s, 0, 0.05 * s]),
                                     local(r_l, o_l, [0.02 * s, 0, len_l - 0.03 * s])))
     contacts.append(ContactShape("lumbar_back", "capsule", 0.050 * s,
@@ -158,7 +167,7 @@ def occupant_layout(anthro: Anthropometry, posture: PostureGeometry) -> Occupant
     # viscera: rides on a slide along the lumbar axis, in front of the spine
     o_v = local(r_l, o_l, [0.06 * s, 0, 0.45 * len_l])
     frames["viscera"] = SegmentFrame("viscera", "lumbar", o_v, r_l, seg["viscera"], o_v.copy(),
-                                     joints=(("viscera_tz", "slide", ez),))
+                                     joints=_joints("viscera"))
     frames["viscera"].visual.append(("sphere", 0.07 * s, o_v, o_v))
 
     # thorax: xiphoid level to C7/T1
@@ -168,7 +177,7 @@ def occupant_layout(anthro: Anthropometry, posture: PostureGeometry) -> Occupant
     frames["thorax"] = SegmentFrame(
         "thorax", "lumbar", o_t, r_t, seg["thorax"],
         local(r_t, o_t, [0.04 * s, 0, 0.49 * len_t]),
-        joints=(("t12_ry", "hinge", ey), ("t12_rx", "hinge", ex), ("t12_rz", "hinge", ez)))
+        joints=_joints("thorax"))
     frames["thorax"].visual.append(("capsule", 0.13 * s, local(r_t, o_t, [0.03 * s, 0, 0.06 * s]),
                                     local(r_t, o_t, [0.01 * s, 0, len_t - 0.07 * s])))
     contacts.append(ContactShape("midback", "capsule", 0.055 * s,
@@ -185,19 +194,18 @@ def occupant_layout(anthro: Anthropometry, posture: PostureGeometry) -> Occupant
     len_n = 0.09 * s
     frames["neck"] = SegmentFrame("neck", "thorax", o_n, r_n, seg["neck"],
                                   local(r_n, o_n, [0, 0, 0.5 * len_n]),
-                                  joints=(("c7_ry", "hinge", ey), ("c7_rx", "hinge", ex)))
+                                  joints=_joints("neck"))
     frames["neck"].visual.append(("capsule", 0.045 * s, o_n, local(r_n, o_n, [0, 0, len_n])))
     r_h = _axial_rot(posture.head_tilt_deg)
     o_h = local(r_n, o_n, [0, 0, len_n])
     head_com = local(r_h, o_h, [0.025 * s, 0, 0.055 * s])
     frames["head"] = SegmentFrame("head", "neck", o_h, r_h, seg["head"], head_com,
-                                  joints=(("c0_ry", "hinge", ey), ("c0_rx", "hinge", ex),
-                                          ("c0_rz", "hinge", ez)))
+                                  joints=_joints("head"))
     frames["head"].visual.append(("sphere", 0.095 * s, head_com, head_com))
     sites["head"] = ("head", head_com)
 
     # arms: shoulder at the top of the thorax, hands resting on the thighs
-    for side, sy in (("l", 1.0), ("r", -1.0)):
+    for side, sy in zip(SIDES, (1.0, -1.0)):
         sh = local(r_t, o_t, [-0.01 * s, sy * 0.175 * s, len_t - 0.04 * s])
         elbow = sh + 0.2817 * s * np.array([math.sin(math.radians(10)), 0.0,
                                             -math.cos(math.radians(10))])
@@ -208,7 +216,7 @@ def occupant_layout(anthro: Anthropometry, posture: PostureGeometry) -> Occupant
             / (m_ua + m_fa)
         frames[f"arm_{side}"] = SegmentFrame(
             f"arm_{side}", "thorax", sh, np.eye(3), seg[f"arm_{side}"], com,
-            joints=((f"shoulder_{side}_ry", "hinge", ey),))
+            joints=_joints(f"arm_{side}"))
         frames[f"arm_{side}"].visual += [("capsule", 0.04 * s, sh, elbow),
                                          ("capsule", 0.035 * s, elbow, hand)]
 
@@ -219,13 +227,13 @@ def occupant_layout(anthro: Anthropometry, posture: PostureGeometry) -> Occupant
     sh_a = math.radians(posture.shank_angle_deg)
     d_shank = np.array([math.sin(sh_a), 0.0, -math.cos(sh_a)])
     r_sh = rot_y(math.pi - sh_a)
-    for side, sy in (("l", 1.0), ("r", -1.0)):
+    for side, sy in zip(SIDES, (1.0, -1.0)):
         hip = o_p + np.array([0.0, sy * 0.085 * s, 0.0])
         len_th = seg[f"thigh_{side}"].length_m
         frames[f"thigh_{side}"] = SegmentFrame(
             f"thigh_{side}", "pelvis", hip, r_th, seg[f"thigh_{side}"],
             hip + seg[f"thigh_{side}"].com_frac * len_th * d_thigh,
-            joints=((f"hip_{side}_ry", "hinge", ey), (f"hip_{side}_rx", "hinge", ex)))
+            joints=_joints(f"thigh_{side}"))
         under = r_th @ np.array([0.012 * s, 0, 0])  # capsule slightly below the femur
         contacts.append(ContactShape(f"thigh_{side}", "capsule", 0.070 * s,
                                      hip + 0.25 * len_th * d_thigh + under,
@@ -240,7 +248,7 @@ def occupant_layout(anthro: Anthropometry, posture: PostureGeometry) -> Occupant
                + m_ft * (ankle + np.array([0.06 * s, 0, -0.04 * s]))) / (m_sh + m_ft)
         frames[f"leg_{side}"] = SegmentFrame(
             f"leg_{side}", f"thigh_{side}", knee, r_sh, seg[f"leg_{side}"], com,
-            joints=((f"knee_{side}_ry", "hinge", ey),))
+            joints=_joints(f"leg_{side}"))
         heel = ankle + np.array([-0.04 * s, 0, -0.055 * s])
         toe = ankle + np.array([0.15 * s, 0, -0.055 * s])
         contacts.append(ContactShape(f"foot_{side}", "capsule", 0.03 * s, heel, toe, "floor"))

@@ -1,8 +1,8 @@
 """Model configuration: the FMU/API parameters checked and turned into a frozen dataclass.
 
 Parameter names, units, ranges, defaults and enumeration items are those of the contract
-(:data:`seatmodel.interface.PARAMETERS`, :data:`~seatmodel.interface.ENUMERATIONS`), read
-from that table and written nowhere else. :func:`check_parameter` is the one check of a
+(:data:`seatmodel.interface.PARAMETERS`; enumeration items from :mod:`seatmodel.names`),
+read from those tables and written nowhere else. :func:`check_parameter` is the one check of a
 parameter value: :func:`model_config` (the Python API's parameter dictionaries) and
 :class:`ModelConfig` itself (however it is made) apply it; the FMU's C runtime applies the
 same table's min/max, generated into its ``config.h``.
@@ -14,19 +14,11 @@ import math
 from dataclasses import dataclass
 from typing import Mapping
 
-from .interface import ENUMERATIONS, PARAMETER_BY_NAME, enum_name
+from .interface import PARAMETER_BY_NAME, enum_name
+from .names import BACKREST_SUPPORTS, CONTACT_MODELS, ENUMERATION_ITEMS, POSTURES
 
-
-def _items(type_name: str) -> tuple[str, ...]:
-    return tuple(name for name, _ in ENUMERATIONS[type_name])
-
-
-CONTACT_MODELS = _items("ContactModel")
-POSTURES = _items("Posture")
-BACKREST_SUPPORTS = _items("BackrestSupport")
-
-_ENUM_OF = {"contact_model": "ContactModel", "posture": "Posture",
-            "backrest_support": "BackrestSupport"}
+__all__ = ["BACKREST_SUPPORTS", "CONTACT_MODELS", "FIELD_OF", "ModelConfig", "POSTURES",
+           "check_parameter", "model_config"]
 FIELD_OF = {
     "contact_model": "contact_model",
     "posture": "posture",
@@ -102,9 +94,9 @@ class ModelConfig:
     def __post_init__(self) -> None:
         for name, attr in FIELD_OF.items():
             value = getattr(self, attr)
-            if name in _ENUM_OF and value not in _items(_ENUM_OF[name]):
-                raise ValueError(f"unknown {attr} {value!r}; allowed: "
-                                 f"{', '.join(_items(_ENUM_OF[name]))}")
+            items = ENUMERATION_ITEMS.get(PARAMETER_BY_NAME[name].declared_type or "")
+            if items is not None and value not in items:
+                raise ValueError(f"unknown {attr} {value!r}; allowed: {', '.join(items)}")
             check_parameter(name, value)
 
 

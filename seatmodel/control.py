@@ -34,18 +34,8 @@ from importlib import resources
 from pathlib import Path
 from typing import Mapping
 
-#: Joint groups: group -> joint names (hinges carry a PID, slides only stiffness/damping).
-JOINT_GROUPS: dict[str, tuple[str, ...]] = {
-    "lumbar": ("l5_ry", "l5_rx"),
-    "spine_compression": ("spine_tz",),
-    "viscera": ("viscera_tz",),
-    "thoracic": ("t12_ry", "t12_rx", "t12_rz"),
-    "lower_neck": ("c7_ry", "c7_rx"),
-    "upper_neck": ("c0_ry", "c0_rx", "c0_rz"),
-    "shoulder": ("shoulder_l_ry", "shoulder_r_ry"),
-    "hip": ("hip_l_ry", "hip_l_rx", "hip_r_ry", "hip_r_rx"),
-    "knee": ("knee_l_ry", "knee_r_ry"),
-}
+from .names import JOINT_GROUPS  # group -> joints (hinges carry a PID, slides only k and c)
+
 SLIDE_GROUPS = ("spine_compression", "viscera")
 
 

@@ -3,7 +3,8 @@
 One table of names, units, ranges and descriptions serves the Python API
 (:func:`seatmodel.simulate`), the FMU's variable registration and its generated
 ``modelDescription.xml``. The order of :data:`SEATED_HUMAN_VARIABLES` sets the FMU
-value references: append, never reorder or rename.
+value references: append, never reorder or rename. The enumeration items and the
+measurement points come from :mod:`seatmodel.names` (the model's one table of names).
 
 Axes are ISO 2631-1 basicentric seat axes: x forward, y left, z up; rotations
 about x (roll), y (pitch), z (yaw), right-handed. Linear accelerations exclude
@@ -14,26 +15,27 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from .names import AXES, ENUMERATION_ITEMS, SEAT_PARTS, SEGMENTS_ALL, SEGMENTS_ROT
+
 G_STANDARD = 9.80665
 """Standard gravity (m/s2)."""
 
+_ITEM_TEXT = {
+    "MB_friction": "compression contact with Coulomb friction plus weak lateral springs",
+    "MB_shear": "frictionless compression contact plus 2D point restraints in the contact plane",
+    "FE": "deformable foam backrest (tetrahedral flex) with friction",
+    "erect": "erect sitting, back against the backrest",
+    "slouched": "slouched sitting, pelvis rotated backwards, trunk flexed",
+    "low": "backrest supports the lower back (lumbar) only",
+    "middle": "backrest supports up to mid thorax",
+    "high": "backrest supports up to the shoulders",
+}
+
 #: Enumerations of the contract: type name -> ((item name, description), ...); item
-#: values are 1, 2, 3 ... in this order.
+#: values are 1, 2, 3 ... in this order (the items are :data:`seatmodel.names.ENUMERATION_ITEMS`).
 ENUMERATIONS: dict[str, tuple[tuple[str, str], ...]] = {
-    "ContactModel": (
-        ("MB_friction", "compression contact with Coulomb friction plus weak lateral springs"),
-        ("MB_shear", "frictionless compression contact plus 2D point restraints in the contact plane"),
-        ("FE", "deformable foam backrest (tetrahedral flex) with friction"),
-    ),
-    "Posture": (
-        ("erect", "erect sitting, back against the backrest"),
-        ("slouched", "slouched sitting, pelvis rotated backwards, trunk flexed"),
-    ),
-    "BackrestSupport": (
-        ("low", "backrest supports the lower back (lumbar) only"),
-        ("middle", "backrest supports up to mid thorax"),
-        ("high", "backrest supports up to the shoulders"),
-    ),
+    type_name: tuple((item, _ITEM_TEXT[item]) for item in items)
+    for type_name, items in ENUMERATION_ITEMS.items()
 }
 
 #: Units used by the FMU: name -> SI base-unit exponents (kg, m, s, rad).
@@ -78,10 +80,7 @@ INPUT_NAMES: tuple[str, ...] = (
     "seat.a_x", "seat.a_y", "seat.a_z", "seat.alpha_x", "seat.alpha_y", "seat.alpha_z",
 )
 
-SEGMENTS_ALL: tuple[str, ...] = ("pelvis", "trunk", "head", "knee_l", "knee_r")
-SEGMENTS_ROT: tuple[str, ...] = ("pelvis", "trunk", "head")
-AXES = ("x", "y", "z")
-SEAT_PARTS: tuple[str, ...] = ("pan", "backrest", "floor")
+# SEGMENTS_ALL, SEGMENTS_ROT (measurement points), AXES and SEAT_PARTS: seatmodel.names
 
 _SEGMENT_TEXT = {
     "pelvis": "pelvis (sacrum)",

@@ -41,7 +41,13 @@ from .anthropometry import Anthropometry
 from .body import POSTURES, OccupantLayout, SegmentFrame, lowest_along, occupant_layout, rot_y
 from .config import ModelConfig
 from .control import ModelTuning, PosturalControl, model_tuning, scaled_to_body
-from .interface import G_STANDARD, SEGMENTS_ALL, SEGMENTS_ROT
+from .interface import G_STANDARD
+from .names import (ACC, ANGACC, ANGVEL, AXES, BASE_JOINT, CONTACT, CONTACT_SHAPES,
+                    DRIVE_ACTUATORS, FOAM_FRAME, FORCE, HEAD_CTRL, HEAD_SPACE_REF, OCCUPANT_JOINT,
+                    OCCUPANT_ROOT, POS, QUAT, RESTRAINT_POINTS, SEAT_BASE, SEAT_PARTS, SEAT_REF,
+                    SEGMENTS_ALL, SEGMENTS_ROT, SIDES, WORLD_REF, head_space_actuator,
+                    pid_actuator, restraint_actuator, restraint_site)
+from .names import sensor as sensor_name
 
 BASE_MASS_KG = 1e8
 BASE_INERTIA_KG_M2 = 1e8
@@ -66,12 +72,10 @@ CONTACT_SOLIMP = "0.95 0.99 0.001 0.5 2"
 #: it is in series with; with 5 ms the contact set at rest was not steady (see the cone).
 FOAM_SOLREF = (0.002, 1.0)
 
-#: Restraint points of MB_shear: name -> (occupant site, seat part)
-RESTRAINT_POINTS = (("thigh_l", "pan"), ("thigh_r", "pan"), ("pelvis", "pan"), ("back", "backrest"))
-#: The six seat-base drive actuators, the first actuators of every model (x, y, z, rx, ry, rz).
-DRIVE_ACTUATORS = ("drive_x", "drive_y", "drive_z", "drive_rx", "drive_ry", "drive_rz")
-#: Seat parts whose contact forces are measured (the contract's ``contact.<part>.F_*``).
-SEAT_PARTS = ("pan", "backrest", "floor")
+# Names (seatmodel.names): RESTRAINT_POINTS, the restraint points of MB_shear (point, seat
+# part); DRIVE_ACTUATORS, the six seat-base drive actuators, the first actuators of every
+# model (x, y, z, rx, ry, rz); SEAT_PARTS, the seat parts whose contact forces are measured
+# (the contract's ``contact.<part>.F_*``).
 
 
 @dataclass
@@ -367,7 +371,7 @@ def _worldbody(root: ET.Element) -> ET.Element:
     world = ET.SubElement(root, "worldbody")
     ET.SubElement(world, "light", pos="1.5 -1.5 2.5", dir="-0.5 0.5 -1", diffuse="0.8 0.8 0.8")
     ET.SubElement(world, "camera", name="side", pos="0.45 -2.3 0.45", xyaxes="1 0 0 0 0.2 1")
-    ET.SubElement(world, "site", name="world_ref", pos="0 0 0", size="0.005")
+    ET.SubElement(world, "site", name=WORLD_REF, pos="0 0 0", size="0.005")
     return world
 
 
@@ -397,11 +401,11 @@ def _seat(world: ET.Element, config: ModelConfig, tuning: ModelTuning,
 
 def _seat_base(world: ET.Element) -> ET.Element:
     """Adds the seat base: a free 1e8 kg body, gravity compensated, with the SRP site."""
-    seat = ET.SubElement(world, "body", name="seat", pos="0 0 0", gravcomp="1")
-    ET.SubElement(seat, "freejoint", name="seat_free")
+    seat = ET.SubElement(world, "body", name=SEAT_BASE, pos="0 0 0", gravcomp="1")
+    ET.SubElement(seat, "freejoint", name=BASE_JOINT)
     ET.SubElement(seat, "inertial", pos="0 0 0", mass=f"{BASE_MASS_KG:g}",
                   diaginertia=_fmt([BASE_INERTIA_KG_M2] * 3))
-    ET.SubElement(seat, "site", name="seat_ref", pos="0 0 0", size="0.01", rgba="1 0 0 1")
+    ET.SubElement(seat, "site", name=SEAT_REF, pos="0 0 0", size="0.01", rgba="1 0 0 1")
     return seat
 
 
@@ -440,7 +444,7 @@ def _foam(backrest: ET.Element, config: ModelConfig, tuning: ModelTuning) -> Non
     height = BACKREST_HEIGHT_M[config.backrest_support]
     foam = FoamParams(height_m=height, friction=config.friction,
                       young_modulus_pa=tuning.foam_young_modulus_pa)
-    frame = ET.SubElement(backrest, "body", name="foam_frame",
+    frame = ET.SubElement(backrest, "body", name=FOAM_FRAME,
                           pos=_fmt(up_back * (height / 2) - back_normal * foam.thickness_m),
                           quat=_fmt(_quat(r_back)))
     add_foam_backrest(frame, foam, contype=2, conaffinity=2, solref=FOAM_SOLREF)
@@ -487,12 +491,6 @@ def _plate(parent: ET.Element, plate: CushionPlate, k: float, c: float) -> None:
 
 # --- occupant -----------------------------------------------------------------------------
 
-#: Occupant segment carrying each contact shape, by the shape name's first word
-#: (``thigh`` and ``foot`` shapes: the thigh or leg of their side).
-SEGMENT_OF_CONTACT = {"buttock": "pelvis", "sacrum": "pelvis", "lumbar": "lumbar",
-                      "midback": "thorax", "upperback": "thorax", "thigh": "thigh", "foot": "leg"}
-
-
 def _occupant(world: ET.Element, layout: OccupantLayout,
               control: PosturalControl) -> dict[str, ET.Element]:
     """Adds the occupant's segment bodies (free pelvis, jointed chain, inertia, skin geoms);
@@ -519,7 +517,7 @@ def _segment(parent: ET.Element, name: str, fr: SegmentFrame, layout: OccupantLa
     pos, rot = _local_pose(layout, fr)
     el = ET.SubElement(parent, "body", name=name, pos=_fmt(pos), quat=_fmt(_quat(rot)))
     if fr.parent is None:
-        ET.SubElement(el, "freejoint", name="pelvis_free")
+        ET.SubElement(el, "freejoint", name=OCCUPANT_JOINT)
     for jname, jtype, axis in fr.joints:
         jc = control.joint(jname)
         ET.SubElement(el, "joint", name=jname, type=jtype, axis=_fmt(axis),
@@ -542,10 +540,9 @@ def _segment(parent: ET.Element, name: str, fr: SegmentFrame, layout: OccupantLa
 
 
 def _contact_segment(shape_name: str) -> str:
-    """The occupant segment that carries contact shape ``shape_name``."""
-    words = shape_name.split("_")
-    seg = SEGMENT_OF_CONTACT[words[0]]
-    return f"{seg}_{words[1]}" if seg in ("thigh", "leg") else seg
+    """The occupant segment that carries contact shape ``shape_name``
+    (:data:`seatmodel.names.CONTACT_SHAPES`)."""
+    return CONTACT_SHAPES[shape_name][0]
 
 
 def _contact_shapes(bodies: dict[str, ET.Element], layout: OccupantLayout,
@@ -576,9 +573,9 @@ def _occupant_sites(world: ET.Element, bodies: dict[str, ET.Element],
         ET.SubElement(bodies[seg], "site", name=sname, pos=_fmt(fr.rot.T @ (p - fr.pos)),
                       size="0.012", rgba="0 0.6 1 1")
     hf = layout.frames["head"]
-    ET.SubElement(world, "site", name="head_space_ref", pos=_fmt(hf.com),
+    ET.SubElement(world, "site", name=HEAD_SPACE_REF, pos=_fmt(hf.com),
                   quat=_fmt(_quat(hf.rot)), size="0.005")
-    ET.SubElement(bodies["head"], "site", name="head_ctrl", pos=_fmt(hf.rot.T @ (hf.com - hf.pos)),
+    ET.SubElement(bodies["head"], "site", name=HEAD_CTRL, pos=_fmt(hf.rot.T @ (hf.com - hf.pos)),
                   size="0.005")
 
 
@@ -626,7 +623,7 @@ def _drive_actuators(actuator: ET.Element) -> None:
     for k, name in enumerate(DRIVE_ACTUATORS):
         gear = np.zeros(6)
         gear[k] = BASE_MASS_KG if k < 3 else BASE_INERTIA_KG_M2
-        ET.SubElement(actuator, "motor", name=name, site="seat_ref", gear=_fmt(gear))
+        ET.SubElement(actuator, "motor", name=name, site=SEAT_REF, gear=_fmt(gear))
 
 
 _Y_AXIS = np.array([0.0, 1.0, 0.0])
@@ -638,14 +635,14 @@ def _restraint_points(layout: OccupantLayout, fit: SeatFit) -> dict[str, tuple[s
     back_normal = _backrest_axes()[0]
     shapes = {c.name: c for c in layout.contacts}
     points = {}
-    for side in ("l", "r"):
+    for side in SIDES:
         th = shapes[f"thigh_{side}"]
         points[f"thigh_{side}"] = (f"thigh_{side}", 0.5 * (th.p0 + th.p1)
                                    - np.array([0, 0, th.radius]))
     bl = [c for c in layout.contacts if c.name.startswith("buttock")]
     points["pelvis"] = ("pelvis", 0.5 * (bl[0].p0 + bl[1].p0) - np.array([0, 0, bl[0].radius]))
     top = shapes[fit.back_restraint_shape]
-    points["back"] = ({"sacrum": "pelvis", "lumbar_back": "lumbar"}.get(top.name, "thorax"),
+    points["back"] = (_contact_segment(top.name),
                       top.p0 + 0.0 * top.p1 - back_normal * top.radius
                       if top.p1 is None else 0.5 * (top.p0 + top.p1) - back_normal * top.radius)
     return points
@@ -672,7 +669,7 @@ def _pan_restraints(config: ModelConfig, tuning: ModelTuning) -> list[RestraintS
 def _weak_lateral_springs(config: ModelConfig, tuning: ModelTuning) -> list[RestraintSpec]:
     """``MB_friction``: weak lateral springs at the thighs and the pelvis (no drift)."""
     return [(point, "pan", "y", _Y_AXIS.copy(), WEAK_SPRING_N_PER_M, WEAK_SPRING_N_S_PER_M)
-            for point in ("thigh_l", "thigh_r", "pelvis")]
+            for point, part in RESTRAINT_POINTS if part == "pan"]
 
 
 RESTRAINTS_OF = {"MB_shear": _shear_restraints, "FE": _pan_restraints,
@@ -691,16 +688,17 @@ def _restraints(actuator: ET.Element, bodies: dict[str, ET.Element], seat: SeatB
         seg, p = points[point]
         ref_parent = seat.base if part == "pan" else seat.backrest
         out.append(_restraint(actuator, bodies[seg], ref_parent, layout.frames[seg],
-                              f"{point}_{ax_name}", part, axis, p, k, c))
+                              (point, ax_name), part, axis, p, k, c))
     return out
 
 
 def _restraint(actuator: ET.Element, body: ET.Element, ref_parent: ET.Element,
-               fr: SegmentFrame, name: str, part: str, axis: np.ndarray, p: np.ndarray,
-               k: float, c: float) -> tuple[str, str, str, np.ndarray, np.ndarray]:
-    """Adds one restraint: a site on the body and a reference site on the seat at ``p``
-    sharing the restraint axes, and a spring-damper (``k`` N/m, ``c`` N.s/m) along ``axis``."""
-    site = f"rst_{name}"
+               fr: SegmentFrame, point_axis: tuple[str, str], part: str, axis: np.ndarray,
+               p: np.ndarray, k: float, c: float) -> tuple[str, str, str, np.ndarray, np.ndarray]:
+    """Adds one restraint at (restraint point, axis name) ``point_axis``: a site on the body
+    and a reference site on the seat at ``p`` sharing the restraint axes, and a spring-damper
+    (``k`` N/m, ``c`` N.s/m) along ``axis``."""
+    site = restraint_site(*point_axis)
     axis = axis / np.linalg.norm(axis)
     other = np.array([0.0, 0.0, 1.0]) if abs(axis[2]) < 0.9 else np.array([1.0, 0.0, 0.0])
     e2 = np.cross(other, axis)
@@ -710,7 +708,7 @@ def _restraint(actuator: ET.Element, body: ET.Element, ref_parent: ET.Element,
                   quat=_fmt(_quat(fr.rot.T @ rot)), size="0.006")
     ET.SubElement(ref_parent, "site", name=f"{site}_ref", pos=_fmt(p),
                   quat=_fmt(_quat(rot)), size="0.006")
-    actuator_name = f"restraint_{name}"
+    actuator_name = restraint_actuator(*point_axis)
     ET.SubElement(actuator, "general", name=actuator_name, site=site, refsite=f"{site}_ref",
                   gear="1 0 0 0 0 0", gaintype="fixed", gainprm="0", biastype="affine",
                   biasprm=f"0 {-k:.9g} {-c:.9g}")
@@ -726,14 +724,14 @@ def _control_actuators(actuator: ET.Element, layout: OccupantLayout,
             if jtype != "hinge":
                 continue
             jc = control.joint(jname)
-            ET.SubElement(actuator, "dcmotor", name=f"pid_{jname}", joint=jname, input="pos",
+            ET.SubElement(actuator, "dcmotor", name=pid_actuator(jname), joint=jname, input="pos",
                           motorconst="1", resistance="1", inductance=f"0 {lag:.9g}",
                           controller=f"{jc.kp:.9g} {jc.ki:.9g} {jc.kd:.9g} 0 0 0")
-    for k, axis in enumerate(("x", "y", "z")):
+    for k, axis in enumerate(AXES):
         gear = np.zeros(6)
         gear[3 + k] = 1.0
-        ET.SubElement(actuator, "dcmotor", name=f"head_space_{axis}", site="head_ctrl",
-                      refsite="head_space_ref", gear=_fmt(gear), input="pos",
+        ET.SubElement(actuator, "dcmotor", name=head_space_actuator(axis), site=HEAD_CTRL,
+                      refsite=HEAD_SPACE_REF, gear=_fmt(gear), input="pos",
                       motorconst="1", resistance="1", inductance=f"0 {lag:.9g}",
                       controller=f"{control.head_kp:.9g} 0 {control.head_kd:.9g} 0 0 0")
 
@@ -747,24 +745,28 @@ def _sensors(root: ET.Element, restraint_actuators: list[str]) -> None:
     force."""
     sensor = ET.SubElement(root, "sensor")
     for s in SEGMENTS_ALL:
-        ET.SubElement(sensor, "framelinacc", name=f"{s}-acc", objtype="site", objname=s)
+        ET.SubElement(sensor, "framelinacc", name=sensor_name(s, ACC), objtype="site", objname=s)
     for s in SEGMENTS_ROT:
-        ET.SubElement(sensor, "frameangvel", name=f"{s}-angvel", objtype="site", objname=s)
+        ET.SubElement(sensor, "frameangvel", name=sensor_name(s, ANGVEL), objtype="site",
+                      objname=s)
     for s in SEGMENTS_ROT:
-        ET.SubElement(sensor, "frameangacc", name=f"{s}-angacc", objtype="site", objname=s)
+        ET.SubElement(sensor, "frameangacc", name=sensor_name(s, ANGACC), objtype="site",
+                      objname=s)
     for s in SEGMENTS_ROT:
-        ET.SubElement(sensor, "framequat", name=f"{s}-quat", objtype="site", objname=s,
-                      reftype="site", refname="seat_ref")
+        ET.SubElement(sensor, "framequat", name=sensor_name(s, QUAT), objtype="site", objname=s,
+                      reftype="site", refname=SEAT_REF)
     for s in SEGMENTS_ALL:
-        ET.SubElement(sensor, "framepos", name=f"{s}-pos", objtype="site", objname=s,
-                      reftype="site", refname="seat_ref")
-    ET.SubElement(sensor, "framequat", name="seat-quat", objtype="site", objname="seat_ref")
-    ET.SubElement(sensor, "framepos", name="seat-pos", objtype="site", objname="seat_ref")
+        ET.SubElement(sensor, "framepos", name=sensor_name(s, POS), objtype="site", objname=s,
+                      reftype="site", refname=SEAT_REF)
+    ET.SubElement(sensor, "framequat", name=sensor_name(SEAT_BASE, QUAT), objtype="site",
+                  objname=SEAT_REF)
+    ET.SubElement(sensor, "framepos", name=sensor_name(SEAT_BASE, POS), objtype="site",
+                  objname=SEAT_REF)
     for part in SEAT_PARTS:
-        ET.SubElement(sensor, "contact", name=f"{part}-contact", subtree1="pelvis",
+        ET.SubElement(sensor, "contact", name=sensor_name(part, CONTACT), subtree1=OCCUPANT_ROOT,
                       subtree2=part, data="force torque pos", reduce="netforce")
     for name in restraint_actuators:
-        ET.SubElement(sensor, "actuatorfrc", name=f"{name}-force", actuator=name)
+        ET.SubElement(sensor, "actuatorfrc", name=sensor_name(name, FORCE), actuator=name)
 
 
 def export_scene(config: ModelConfig, path: str | Path) -> Path:

@@ -49,8 +49,11 @@ from .control import ModelTuning
 from .errors import SimulationError
 from .interface import (G_STANDARD, INPUT_LIMIT, INPUT_NAMES, OUTPUT_NAMES, SEGMENTS_ALL,
                         SEGMENTS_ROT)
+from .names import (ACC, ANGACC, ANGVEL, BASE_JOINT, CONTACT, DRIVE_ACTUATORS, FORCE,
+                    OCCUPANT_JOINT, POS, QUAT, RESTRAINT_POINTS, RESTRAINT_PREFIX, SEAT_BASE,
+                    SEAT_PARTS, SETPOINT_PREFIXES, restraint_actuator, sensor)
 from .parametric import at_defaults, parametric_model
-from .scene import DRIVE_ACTUATORS, RESTRAINT_POINTS, SEAT_PARTS, build_scene
+from .scene import build_scene
 
 SETTLE_S = 12.0
 """Simulated settling time before t = 0 (s)."""
@@ -69,12 +72,10 @@ communication point, is reported unstable. The Simulator, :func:`simulate` and t
 FMU (``fmu_src/seated_human``) apply exactly this test."""
 
 
-BASE_JOINT = "seat_free"
-"""Free joint of the seat base (recentred while settling)."""
-OCCUPANT_JOINT = "pelvis_free"
-"""Free joint of the occupant (moved with the base while settling)."""
-SETPOINT_PREFIXES = ("pid_", "head_space_")
-"""Actuators whose setpoints (and integrators) are frozen at the settled posture."""
+# From the table of names (seatmodel.names): BASE_JOINT, the seat base's free joint
+# (recentred while settling); OCCUPANT_JOINT, the occupant's (moved with the base while
+# settling); SETPOINT_PREFIXES, the actuators whose setpoints (and integrators) are frozen at
+# the settled posture.
 
 
 def _unstable_message(t_s: float) -> str:
@@ -132,14 +133,14 @@ class _SensorMap:
 def restraint_actuators(model: mujoco.MjModel) -> list[tuple[str, int, int]]:
     """The restraint actuators of a model: (name, seat part index in :data:`SEAT_PARTS`,
     reference site id), in actuator order. A restraint ``restraint_<point>_<axis>`` acts on
-    the seat part of its point (:data:`~seatmodel.scene.RESTRAINT_POINTS`)."""
+    the seat part of its point (:data:`~seatmodel.names.RESTRAINT_POINTS`)."""
     part_of = dict(RESTRAINT_POINTS)
     out = []
     for i in range(model.nu):
         name = model.actuator(i).name
-        if not name.startswith("restraint_"):
+        if not name.startswith(RESTRAINT_PREFIX):
             continue
-        point = next(p for p in part_of if name.startswith(f"restraint_{p}_"))
+        point = next(p for p in part_of if name.startswith(restraint_actuator(p, "")))
         out.append((name, SEAT_PARTS.index(part_of[point]), int(model.actuator_trnid[i, 1])))
     return out
 
@@ -159,15 +160,15 @@ class OutputMap:
         acc_src, acc_dst, acc_off, pv_src, pv_dst, pv_off = [], [], [], [], [], []
         g = np.array([0.0, 0.0, -G_STANDARD])
         for seg in SEGMENTS_ALL:
-            a = s.adr[f"{seg}-acc"]
-            p = s.adr[f"{seg}-pos"]
+            a = s.adr[sensor(seg, ACC)]
+            p = s.adr[sensor(seg, POS)]
             for k, ax in enumerate("xyz"):
                 acc_src.append(a.start + k); acc_dst.append(out_index[f"{seg}.a_{ax}"])
                 acc_off.append(g[k])
                 pv_src.append(p.start + k); pv_dst.append(out_index[f"{seg}.d_{ax}"])
                 pv_off.append(-sd0[p.start + k])
         for seg in SEGMENTS_ROT:
-            w, al = s.adr[f"{seg}-angvel"], s.adr[f"{seg}-angacc"]
+            w, al = s.adr[sensor(seg, ANGVEL)], s.adr[sensor(seg, ANGACC)]
             for k, ax in enumerate("xyz"):
                 pv_src.append(w.start + k); pv_dst.append(out_index[f"{seg}.omega_{ax}"])
                 pv_off.append(0.0)
@@ -177,24 +178,25 @@ class OutputMap:
         self.acc_off = np.array(acc_off)
         self.pv_src, self.pv_dst, self.pv_off = np.array(pv_src), np.array(pv_dst), np.array(pv_off)
         # rotations: dq = q * conj(q0) for the three segments at once
-        self.quat_src = np.array([np.arange(s.adr[f"{seg}-quat"].start,
-                                            s.adr[f"{seg}-quat"].stop) for seg in SEGMENTS_ROT])
+        self.quat_src = np.array([np.arange(s.adr[sensor(seg, QUAT)].start,
+                                            s.adr[sensor(seg, QUAT)].stop) for seg in SEGMENTS_ROT])
         self.quat0_conj = _quat_conj(sd0[self.quat_src])
         self.rot_dst = np.array([[out_index[f"{seg}.r_{ax}"] for ax in "xyz"]
                                  for seg in SEGMENTS_ROT])
         # forces: contact blocks (force, torque, position: world) of pan, backrest, floor
         parts = SEAT_PARTS
-        blocks = [s.adr[f"{p}-contact"].start for p in parts]
+        blocks = [s.adr[sensor(p, CONTACT)].start for p in parts]
         self.f_src = np.array([[b + k for k in range(3)] for b in blocks])
         self.t_src = self.f_src + 3
         self.p_src = self.f_src + 6
-        self.seat_quat = np.arange(s.adr["seat-quat"].start, s.adr["seat-quat"].stop)
-        self.seat_pos = np.arange(s.adr["seat-pos"].start, s.adr["seat-pos"].stop)
+        seat_quat, seat_pos = s.adr[sensor(SEAT_BASE, QUAT)], s.adr[sensor(SEAT_BASE, POS)]
+        self.seat_quat = np.arange(seat_quat.start, seat_quat.stop)
+        self.seat_pos = np.arange(seat_pos.start, seat_pos.stop)
         # restraints: force on the seat in seat axes = -f * axis; moment with the t = 0 arm
         # (the site moves mm against a 0.3 m arm: error < 1 %). Axis and arm are those of
         # the seat-fixed reference site in the compiled model (the FMU reads the same fields)
         self.restraints = restraint_actuators(model)
-        self.r_src = np.array([s.adr[f"{name}-force"].start for name, _, _ in self.restraints],
+        self.r_src = np.array([s.adr[sensor(name, FORCE)].start for name, _, _ in self.restraints],
                               dtype=int)
         self.r_part = np.array([part for _, part, _ in self.restraints], dtype=int)
         self.r_refsite = np.array([site for _, _, site in self.restraints], dtype=int)
