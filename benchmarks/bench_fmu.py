@@ -34,6 +34,7 @@ import numpy as np
 from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave, fmi2Real, fmi2ValueReference
 
+from seatmodel.config import CONTACT_MODELS
 from seatmodel.excitation import lab_input, random_noise
 from seatmodel.interface import INPUT_NAMES, enum_value
 from seatmodel.simulator import Simulator
@@ -115,7 +116,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--fmu", default="build/fmu/SeatedHuman.fmu")
     parser.add_argument("--seconds", type=float, default=35.0)
     parser.add_argument("--repeat", type=int, default=3)
-    parser.add_argument("--models", nargs="*", default=["MB_friction", "MB_shear", "FE"])
+    parser.add_argument("--models", nargs="*", default=list(CONTACT_MODELS))
     args = parser.parse_args(argv)
     if shutil.which("gcc") is None:
         raise SystemExit("bench_fmu needs gcc for its C hosts")

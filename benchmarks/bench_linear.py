@@ -43,9 +43,11 @@ def _best(fn, repeat: int, before=None) -> tuple[float, object]:
 
 
 def main(argv: list[str] | None = None) -> int:
+    from seatmodel.config import CONTACT_MODELS, ModelConfig
+
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--contact-model", default="MB_shear",
-                        choices=["MB_friction", "MB_shear", "FE"])
+    parser.add_argument("--contact-model", default=ModelConfig().contact_model,
+                        choices=CONTACT_MODELS)
     parser.add_argument("--repeat", type=int, default=1, help="best of N (default 1)")
     args = parser.parse_args(argv)
     cache = Path(tempfile.mkdtemp(prefix="seatmodel-bench-settled-"))

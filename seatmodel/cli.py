@@ -288,7 +288,7 @@ def cmd_sweep(args) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from seatmodel.config import BACKREST_SUPPORTS, CONTACT_MODELS, POSTURES
+    from seatmodel.config import BACKREST_SUPPORTS, CONTACT_MODELS, POSTURES, ModelConfig
     from seatmodel.fmu.project import fmu_search_dirs
 
     search = " then ".join(str(d) for d in fmu_search_dirs())
@@ -296,12 +296,13 @@ def build_parser() -> argparse.ArgumentParser:
         prog="seatmodel", description="Seated-human vibration model: lab tests, contact-model "
         "comparison and rides through the FMUs; results (CSV, PNG, summary.md) go to --out.")
     sub = parser.add_subparsers(dest="command", required=True)
+    d = ModelConfig()  # the contract's default enumeration items
 
     def lab_options(p):
-        p.add_argument("--contact-model", default="MB_shear",
+        p.add_argument("--contact-model", default=d.contact_model,
                        choices=CONTACT_MODELS)
-        p.add_argument("--posture", default="erect", choices=POSTURES)
-        p.add_argument("--backrest-support", default="high", choices=BACKREST_SUPPORTS)
+        p.add_argument("--posture", default=d.posture, choices=POSTURES)
+        p.add_argument("--backrest-support", default=d.backrest_support, choices=BACKREST_SUPPORTS)
         p.add_argument("--rms", type=float, default=0.3, help="input rms (m/s2), default 0.3")
         p.add_argument("--seed", type=int, default=0, help="random signal seed")
 
@@ -323,10 +324,10 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("linearize", help="the settled occupant as a discrete-time linear state "
                        "space (linear_model.npz, linear_model.mat)")
-    p.add_argument("--contact-model", default="MB_shear",
+    p.add_argument("--contact-model", default=d.contact_model,
                    choices=CONTACT_MODELS)
-    p.add_argument("--posture", default="erect", choices=POSTURES)
-    p.add_argument("--backrest-support", default="high", choices=BACKREST_SUPPORTS)
+    p.add_argument("--posture", default=d.posture, choices=POSTURES)
+    p.add_argument("--backrest-support", default=d.backrest_support, choices=BACKREST_SUPPORTS)
     _common(p, duration=False)
     p.set_defaults(func=cmd_linearize)
 
@@ -344,7 +345,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--road-class", default="C", choices=list("ABCDEFGH"))
     p.add_argument("--speed", type=float, default=20.0, help="vehicle speed (m/s)")
     p.add_argument("--seed", type=int, default=0, help="road seed")
-    p.add_argument("--contact-model", default="MB_shear",
+    p.add_argument("--contact-model", default=d.contact_model,
                    choices=CONTACT_MODELS)
     p.add_argument("--workers", type=int, default=None)
     _common(p)
@@ -358,10 +359,11 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("calibrate", help="fit compliance (and, with FRF targets, postural) "
                        "parameters to the human response targets")
-    p.add_argument("--contact-models", nargs="+", default=["MB_shear", "MB_friction", "FE"],
+    p.add_argument("--contact-models", nargs="+",
+                   default=[d.contact_model, *(m for m in CONTACT_MODELS if m != d.contact_model)],
                    choices=CONTACT_MODELS)
-    p.add_argument("--posture", default="erect", choices=POSTURES)
-    p.add_argument("--backrest-support", default="high", choices=BACKREST_SUPPORTS)
+    p.add_argument("--posture", default=d.posture, choices=POSTURES)
+    p.add_argument("--backrest-support", default=d.backrest_support, choices=BACKREST_SUPPORTS)
     p.add_argument("--maxiter", type=int, default=12, help="generations (default 12)")
     p.add_argument("--popsize", type=int, default=6, help="population per parameter (default 6)")
     p.add_argument("--seed", type=int, default=1, help="optimiser seed (same seed, same result)")
@@ -382,8 +384,8 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("render", help="PNG picture and MJCF file of the occupant on the seat")
     p.add_argument("--contact-models", nargs="+", default=list(CONTACT_MODELS),
                    choices=CONTACT_MODELS)
-    p.add_argument("--posture", default="erect", choices=POSTURES)
-    p.add_argument("--backrest-support", default="high", choices=BACKREST_SUPPORTS)
+    p.add_argument("--posture", default=d.posture, choices=POSTURES)
+    p.add_argument("--backrest-support", default=d.backrest_support, choices=BACKREST_SUPPORTS)
     _common(p, duration=False)
     p.set_defaults(func=cmd_render)
 

@@ -28,6 +28,7 @@ from typing import Callable, Mapping, Sequence
 import numpy as np
 
 from .analysis import apparent_mass, peak, transmissibility
+from .names import CONTACT_MODELS
 from .targets import load_targets, vertical_measures
 
 FS_HZ = 1000.0
@@ -66,12 +67,12 @@ def findings(runs: Callable[[str, str], Mapping]) -> list[dict]:
     vals, holds = {}, True
     for ax in ("x", "y"):
         for seg in ("trunk", "head"):
-            g = {cm: rotation_gain(runs(cm, ax), ax, seg) for cm in ("MB_friction", "MB_shear", "FE")}
+            g = {cm: rotation_gain(runs(cm, ax), ax, seg) for cm in CONTACT_MODELS}
             vals[f"{seg}.r_{ROTATION_OF[ax]} / a_{ax}"] = g
             holds &= g["MB_friction"] < g["MB_shear"] and g["MB_friction"] < g["FE"]
     out.append({"claim": 1, "text": "MB_friction gives lower trunk/head rotations than MB_shear "
                 "and FE (fore-aft, lateral)", "values": vals, "holds": bool(holds)})
-    p = {cm: stht_peak(runs(cm, "z")) for cm in ("MB_friction", "MB_shear", "FE")}
+    p = {cm: stht_peak(runs(cm, "z")) for cm in CONTACT_MODELS}
     out.append({"claim": 2, "text": "FE gives a higher vertical seat-to-head peak than MB_shear",
                 "values": {cm: {"f_hz": v[0], "gain": v[1]} for cm, v in p.items()},
                 "holds": bool(p["FE"][1] > p["MB_shear"][1])})
@@ -100,7 +101,7 @@ def target_table(measures: Mapping[str, float], targets_path=None) -> list[dict]
 
 
 def validate(fmu_path, out_dir, *, duration_s: float = 60.0,
-             models: Sequence[str] = ("MB_friction", "MB_shear", "FE"), workers=None,
+             models: Sequence[str] = CONTACT_MODELS, workers=None,
              progress: bool = True) -> dict:
     """Run every target's condition through the FMU; write the report into ``out_dir``.
 
@@ -130,8 +131,8 @@ def validate(fmu_path, out_dir, *, duration_s: float = 60.0,
                      "pass": meas_hi["vz_apparent_mass_resonance"]
                      < meas["vz_apparent_mass_resonance"], "status": "CONFIRMED (abstract)"})
         curves[cm] = runs[(cm, "z", 0.3)]
-    fnd = findings(lambda cm, ax: runs[(cm, ax, 0.3)]) if set(models) >= {
-        "MB_friction", "MB_shear", "FE"} else []
+    fnd = findings(lambda cm, ax: runs[(cm, ax, 0.3)]) if set(models) >= set(
+        CONTACT_MODELS) else []
     base = {}
     x = runs[(models[0], "z", 0.3)]["seat.a_z"]
     for m in BASELINES:
