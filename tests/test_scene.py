@@ -44,6 +44,18 @@ def test_options_follow_the_contact_model_and_the_step():
         assert (opt.get("impratio") == "60") == (cm == "MB_friction")
 
 
+def test_assets_and_worldbody():
+    root = ET.Element("mujoco")
+    scene._assets(root)
+    assert _names(root.find("asset"), "material") == ["skin", "seat", "contact"]
+    default = root.find("default/geom")
+    assert (default.get("contype"), default.get("conaffinity")) == ("0", "0")  # pairs only
+    world = scene._worldbody(root)
+    assert root.find("worldbody") is world
+    assert _names(world, "site") == ["world_ref"] and _names(world, "camera") == ["side"]
+    assert world.find("site").get("pos") == "0 0 0"
+
+
 @pytest.mark.parametrize("contact_model", CONTACT_MODELS)
 def test_seat_adds_the_driven_base_with_pan_backrest_and_floor(contact_model):
     world, seat, (_, _, layout, _) = _seat_of(contact_model)
