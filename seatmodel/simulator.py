@@ -105,12 +105,6 @@ def _quat_conj(q: np.ndarray) -> np.ndarray:
     return q * np.array([1.0, -1.0, -1.0, -1.0])
 
 
-def _rotate_inv(q: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """Express world vectors ``v`` (..., 3) in the frame of quaternion ``q`` (..., 4)."""
-    qv = np.concatenate([np.zeros(v.shape[:-1] + (1,)), v], axis=-1)
-    return _quat_mul(_quat_mul(_quat_conj(q), qv), q)[..., 1:]
-
-
 @dataclass(frozen=True)
 class _SensorMap:
     """Addresses of the named sensors in ``sensordata``."""
