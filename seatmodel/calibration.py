@@ -69,6 +69,7 @@ from typing import Mapping, Sequence
 import numpy as np
 
 from .control import ModelTuning, apply_parameters, model_tuning
+from .errors import SimulationError
 from .targets import (VERTICAL_OUTPUTS, FrfPoint, Target, frf_measures,
                       frf_measures_from_curves, load_frf_targets, load_targets,
                       vertical_measures, vertical_measures_from_curves)
@@ -89,6 +90,11 @@ AGREEMENT_BAND_HZ = (0.5, 12.0)
 AGREEMENT_MIN_BIN_SHARE = 0.8
 """Share of the band's bins that must be coherent for the check to count as met."""
 SEGMENTS = ("pelvis", "trunk", "head")
+
+CANDIDATE_ERRORS = (SimulationError, np.linalg.LinAlgError)
+"""The errors a candidate is scored for rather than stopping the search: the model went
+unstable (settling, a run, the at-rest check) or its linearisation is singular. Any other
+exception is a bug and propagates."""
 
 
 @dataclass(frozen=True)
@@ -255,7 +261,7 @@ def at_rest_acceleration(problem: Problem, tuning: ModelTuning, duration_s: floa
     try:
         r = run_from_rest(sim if sim is not None else _simulator(problem, tuning), t,
                           np.zeros((t.size, 6)))
-    except Exception:  # noqa: BLE001 - unstable
+    except SimulationError:  # unstable
         return math.inf
     return float(max(np.max(np.abs(r[f"{s}.a_{a}"])) for s in SEGMENTS_ALL for a in AXES))
 
@@ -332,7 +338,7 @@ def check_agreement(problem: Problem, tuning: ModelTuning, axis: str,
         sim = _simulator(problem, tuning)
         run = _lab(problem, tuning, axis, sim=sim, duration_s=duration_s)
         model = linearize_simulator(sim)
-    except Exception as exc:  # noqa: BLE001 - the random method will report it per candidate
+    except CANDIDATE_ERRORS as exc:  # the random method will report it per candidate
         return MethodChoice(axis, "random", f"check failed to run: {exc!r}")
     records = tuple(h1_agreement(model, run, outputs, f"seat.a_{axis}",
                                  band=AGREEMENT_BAND_HZ, coherence_min=AGREEMENT_COHERENCE))
@@ -419,7 +425,7 @@ def evaluate(problem: Problem, values: Mapping[str, float],
         if points:
             gains = frf_measures_from_curves(curves, [p for p in points if p.axis in curves])
             gains += frf_measures(runs, [p for p in points if p.axis in runs])
-    except Exception as exc:  # an unstable candidate scores badly, it does not stop the search
+    except CANDIDATE_ERRORS as exc:  # an unstable candidate scores badly, the search goes on
         return {"objective": 1e3, "error": repr(exc), "measures": {}, "distances": {},
                 "methods": used}
     distances = {t.name: t.distance(measures[t.name]) for t in targets if t.name in measures}

@@ -178,3 +178,24 @@ def test_calibration_says_which_method_it_uses(tmp_path, caplog):
     record = json.loads(path.read_text())["calibration"]
     assert record["method"]["z"]["method"] == "linear" and record["final_check"]["agrees"]
     assert "method z: linear" in json.loads(path.read_text())["source"]
+
+
+def test_evaluate_scores_an_unstable_candidate_and_lets_a_bug_through(monkeypatch):
+    import seatmodel.calibration as cal
+    from seatmodel.errors import SimulationError
+
+    problem = Problem("MB_shear", duration_s=6.0)
+
+    def unstable(*args, **kwargs):
+        raise SimulationError("the model went unstable at t = 0.1000 s")
+
+    monkeypatch.setattr(cal, "_simulator", unstable)
+    r = evaluate(problem, {})
+    assert r["objective"] == 1e3 and "went unstable" in r["error"]
+
+    def bug(*args, **kwargs):
+        raise TypeError("a bug, not a candidate's score")
+
+    monkeypatch.setattr(cal, "_simulator", bug)
+    with pytest.raises(TypeError, match="a bug"):
+        evaluate(problem, {})
