@@ -18,7 +18,7 @@ from typing import Mapping
 
 import numpy as np
 
-from .analysis import peak, transmissibility
+from .analysis import at_frequency, peak, transmissibility
 
 
 @dataclass(frozen=True)
@@ -126,7 +126,7 @@ def vertical_measures_from_curves(f: np.ndarray, curves: Mapping[str, np.ndarray
     """
     f = np.asarray(f, dtype=float)
     m = -np.asarray(curves["seat.F_z"])
-    m05 = float(abs(m[np.argmin(np.abs(f - 0.5))]))
+    m05 = float(abs(at_frequency(f, m, 0.5)))
     fa, ga = peak(f, m, (1.0, 12.0))
     fh, gh = peak(f, curves["head.a_z"], (1.0, 12.0))
     low = (f >= 0.1) & (f <= 0.5)

@@ -136,7 +136,7 @@ def validate(fmu_path, out_dir, *, duration_s: float = 60.0,
     x = runs[(models[0], "z", 0.3)]["seat.a_z"]
     for m in BASELINES:
         r = simulate_lumped(m, np.asarray(x), FS_HZ)
-        f, am, _ = apparent_mass(r["seat.F_z"], r["seat.a_z"], FS_HZ)
+        f, am, _ = apparent_mass(r["seat.F_z"], r["seat.a_z"], FS_HZ, normalise_at=0.5)
         f2, h, _ = transmissibility(r["seat.a_z"], r["head.a_z"], FS_HZ)
         base[m.name] = {"am": (f, am), "stht": (f2, h)}
     _plots(curves, base, out)
@@ -159,11 +159,9 @@ def validate(fmu_path, out_dir, *, duration_s: float = 60.0,
                      f"values: {json.dumps(fnd_row['values'], default=lambda v: round(float(v), 4))}")
     lines += ["", f"## Lumped baselines ({STATUS})", ""]
     for name, b in base.items():
-        f, am = b["am"]
-        m05 = abs(am[np.argmin(np.abs(f - 0.5))])
-        fa, ga = peak(f, am, (1.0, 12.0))
+        fa, ga = peak(*b["am"], (1.0, 12.0))  # normalised at 0.5 Hz
         fh_, gh = peak(*b["stht"], (1.0, 12.0))
-        lines.append(f"- {name}: apparent-mass peak {ga / m05:.2f} at {fa:.2f} Hz; seat-to-head "
+        lines.append(f"- {name}: apparent-mass peak {ga:.2f} at {fa:.2f} Hz; seat-to-head "
                      f"{gh:.2f} at {fh_:.2f} Hz (vertical only: no fore-aft, lateral or rotation)")
     lines += ["", "Figures: `apparent_mass.png`, `seat_to_head.png`."]
     (out / "summary.md").write_text("\n".join(lines) + "\n")
@@ -183,17 +181,15 @@ def _plots(curves: Mapping[str, Mapping], base: Mapping, out: Path) -> None:
         ax.axhspan(*band, color="0.8", alpha=0.4, label=f"target peak {band[0]}-{band[1]}")
         for cm, r in curves.items():
             if kind == "am":
-                f, h, _ = apparent_mass(r["seat.F_z"], r["seat.a_z"], FS_HZ)
+                f, h, _ = apparent_mass(r["seat.F_z"], r["seat.a_z"], FS_HZ, normalise_at=0.5)
             else:
                 f, h, _ = transmissibility(r["seat.a_z"], r["head.a_z"], FS_HZ)
-            scale = abs(h[np.argmin(np.abs(f - 0.5))]) if kind == "am" else 1.0
             sel = (f >= 0.3) & (f <= 12)
-            ax.plot(f[sel], np.abs(h[sel]) / scale, lw=1.5, label=cm)
+            ax.plot(f[sel], np.abs(h[sel]), lw=1.5, label=cm)
         for name, b in base.items():
-            f, h = b[kind]
-            scale = abs(h[np.argmin(np.abs(f - 0.5))]) if kind == "am" else 1.0
+            f, h = b[kind]  # the apparent mass normalised at 0.5 Hz
             sel = (f >= 0.3) & (f <= 12)
-            ax.plot(f[sel], np.abs(h[sel]) / scale, "--", lw=1.0, label=f"{name} (baseline)")
+            ax.plot(f[sel], np.abs(h[sel]), "--", lw=1.0, label=f"{name} (baseline)")
         ax.set_xlabel("frequency (Hz)")
         ax.set_ylabel(ylabel)
         ax.set_xlim(0.3, 12)
