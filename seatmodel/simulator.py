@@ -51,6 +51,7 @@ from .interface import (G_STANDARD, INPUT_LIMIT, INPUT_NAMES, OUTPUT_NAMES, SEGM
                         SEGMENTS_ROT)
 from .parametric import at_defaults, parametric_model
 from .scene import DRIVE_ACTUATORS, RESTRAINT_POINTS, SEAT_PARTS, build_scene
+from .steps import REMAINDER_MIN, whole_steps
 
 SETTLE_S = 12.0
 """Simulated settling time before t = 0 (s)."""
@@ -570,12 +571,7 @@ class Simulator:
         np.add(u, self._bias, out=self._drive_ctrl)
         h = self._h
         target = d.time + dt_s
-        if abs(dt_s - h) <= 1e-9 * h:
-            n_full = 1
-        else:
-            n_full = int(round(dt_s / h))
-            if abs(dt_s - n_full * h) > 1e-9 * h:  # not a whole number of physics steps
-                n_full = int(math.floor(dt_s / h))
+        n_full, _ = whole_steps(dt_s, h)  # then the remainder, up to the target time
         acc_rows, sensordata = self._acc_rows, d.sensordata
         step1, step2 = mujoco.mj_step1, mujoco.mj_step2
         for _ in range(n_full):
@@ -583,7 +579,7 @@ class Simulator:
             acc_rows[:] = sensordata
             step1(m, d)
         rest = target - d.time
-        if rest > 1e-6 * h:
+        if rest > REMAINDER_MIN * h:
             m.opt.timestep = rest
             try:
                 step2(m, d)
@@ -722,10 +718,8 @@ def run_from_rest(sim: Simulator, time, seat_acc) -> Result:
 
 
 def _run(sim: Simulator, time: np.ndarray, seat_acc: np.ndarray, dt: float) -> Result:
-    h = sim.model.opt.timestep
-    ratio = dt / h
-    n_sub = int(round(ratio))
-    if n_sub >= 1 and abs(ratio - n_sub) < 1e-9 * max(1.0, ratio):
+    n_sub, whole = whole_steps(dt, sim.model.opt.timestep)
+    if whole and n_sub >= 1:
         out = _rollout(sim, seat_acc, n_sub)
     else:  # communication step not a multiple of the physics step: step like the FMU
         out = np.empty((time.size, len(OUTPUT_NAMES)))

@@ -1136,6 +1136,21 @@ static int state_ok(const SmModel *sm)
     return 1;
 }
 
+/* seatmodel.steps: the one rule that splits a span into whole steps and a remainder.
+ * n = rint(span / step) (ties to even, as Python's round) when |span - n step| is within
+ * STEP_TOLERANCE of a step (*whole = 1), else floor(span / step) (*whole = 0); a remainder of
+ * at most REMAINDER_MIN of a step is not stepped. span / step < 1e15 (the caller checks). */
+#define STEP_TOLERANCE 1e-9
+#define REMAINDER_MIN 1e-6
+
+static long long whole_steps(double span, double step, int *whole)
+{
+    const long long n = (long long)rint(span / step); /* long is 32 bits on win64 */
+    const int w = fabs(span - (double)n * step) <= STEP_TOLERANCE * step;
+    if (whole) *whole = w;
+    return w ? n : (long long)floor(span / step);
+}
+
 /* Simulator.advance: whole physics steps, then one shorter step (the model's time step
  * changed for it) so that the time moves by exactly dt; then Simulator.check. */
 static int step_body(void *arg, char *err, size_t n_err)
@@ -1153,17 +1168,10 @@ static int step_body(void *arg, char *err, size_t n_err)
     }
     for (int i = 0; i < N_DRIVE; ++i) d->ctrl[i] = a->inputs[i] + sm->bias[i];
     const double target = d->time + dt;
-    long long n_full; /* long is 32 bits on win64 */
-    if (fabs(dt - h) <= 1e-9 * h) {
-        n_full = 1;
-    } else {
-        n_full = (long long)rint(dt / h);
-        if (fabs(dt - (double)n_full * h) > 1e-9 * h) /* not a whole number of steps */
-            n_full = (long long)floor(dt / h);
-    }
+    const long long n_full = whole_steps(dt, h, NULL); /* then the remainder */
     for (long long k = 0; k < n_full; ++k) physics_step(sm);
     const double rest = target - d->time;
-    if (rest > 1e-6 * h) {
+    if (rest > REMAINDER_MIN * h) {
         m->opt.timestep = rest;
         physics_step(sm);
         m->opt.timestep = h;
@@ -1342,6 +1350,12 @@ int sm_model_set_state(SmModel *sm, const void *buf, size_t size, const SmLog *l
 }
 
 /* ---------------------------------------------------------------- test hooks */
+/* Test hook: whole_steps (tests/fmu/test_native_fmu.py holds it equal to seatmodel.steps). */
+SM_EXPORT long long seatmodel_whole_steps(double span, double step, int *whole)
+{
+    return whole_steps(span, step, whole);
+}
+
 typedef struct {
     SmModel *sm;
     const char *path;

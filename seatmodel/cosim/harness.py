@@ -63,6 +63,7 @@ from typing import Mapping, Sequence
 import numpy as np
 
 from seatmodel.errors import FmuError
+from seatmodel.steps import whole_steps
 
 __all__ = ["CoSimulation", "Connection", "InstancePool", "Signal", "simulate_system",
            "split_name"]
@@ -826,15 +827,15 @@ class CoSimulation:
         """Run from ``start_time`` to ``stop_time`` (s); return the recorded result.
 
         ``stop_time - start_time`` must be a whole number of communication steps
-        (relative tolerance 1e-6 of a step). A simulation object runs once.
+        (:func:`seatmodel.steps.whole_steps`: within 1e-9 of a step). A simulation object
+        runs once.
         """
         if self._closed:
             raise ValueError("this CoSimulation is closed")
         if self._ran:
             raise ValueError("a CoSimulation runs once; create a new one")
-        span = (float(stop_time) - self.start_time) / self.step_size
-        n_steps = int(round(span))
-        if n_steps < 1 or abs(span - n_steps) > 1e-6:
+        n_steps, whole = whole_steps(float(stop_time) - self.start_time, self.step_size)
+        if n_steps < 1 or not whole:
             raise ValueError(f"stop_time - start_time = {stop_time - self.start_time!r} s is not "
                              f"a positive whole number of steps of {self.step_size!r} s")
         self._ran = True

@@ -215,6 +215,52 @@ def test_default_occupant_starts_from_the_shipped_settled_state(human_dir):
         assert np.max(np.abs(got[acc])) < 0.01
 
 
+# ------------------------------------------------------------------ one step-splitting rule
+AWKWARD_SPANS = [(0.0015, 1e-3), (1e-3 * (1 + 1e-12), 1e-3), (1e-3 * (1 - 1e-12), 1e-3),
+                 (0.0025, 1e-3), (0.0035, 1e-3), (0.003 - 1e-11, 1e-3), (0.003 - 1e-13, 1e-3),
+                 (0.1, 1e-3), (0.3, 1e-3), (1e-10, 1e-3), (0.0007, 5e-4), (0.001, 3e-4),
+                 (7.0, 7e-4), (0.01 / 3, 1e-3 / 3), (1e3, 1e-3)]
+
+
+def test_c_runtime_splits_steps_by_the_python_rule(human_dir):
+    """seatmodel.steps.whole_steps and the C runtime's whole_steps give the same split."""
+    from seatmodel.steps import whole_steps
+
+    run = Logged(human_dir, "split")
+    fn = run.fmu.dll.seatmodel_whole_steps
+    fn.restype = ctypes.c_longlong
+    fn.argtypes = [ctypes.c_double, ctypes.c_double, ctypes.POINTER(ctypes.c_int)]
+    whole = ctypes.c_int(-1)
+    for span, step in AWKWARD_SPANS:
+        n = fn(span, step, ctypes.byref(whole))
+        assert (n, bool(whole.value)) == whole_steps(span, step), (span, step)
+    run.free()
+    assert whole_steps(0.0015, 1e-3) == (1, False)  # a whole step and a remainder
+    assert whole_steps(1e-3 * (1 + 1e-12), 1e-3) == (1, True)
+
+
+@pytest.mark.parametrize("dt", [0.0015, 1e-3 * (1 + 1e-12), 0.0025])
+def test_awkward_communication_steps_equal_simulator_advance(human_dir, dt):
+    """doStep of a span that is not whole physics steps (or only nearly) gives the
+    Simulator.advance outputs bit for bit."""
+    run = _initialised(human_dir, "awkward", {"contact_model": 2})
+    sim = Simulator({"contact_model": 2})
+    ins = [run.vr[n] for n in ("seat.a_x", "seat.a_y", "seat.a_z", "seat.alpha_x",
+                               "seat.alpha_y", "seat.alpha_z")]
+    outs = [run.vr[n] for n in OUTPUT_NAMES]
+    got, want = [], []
+    for k in range(40):
+        u = [0.5 * np.sin(0.3 * k), 0.0, 1.5 * np.sin(0.2 * k), 0.0, 0.1 * np.cos(0.1 * k), 0.0]
+        run.fmu.setReal(ins, u)
+        run.fmu.doStep(k * dt, dt)
+        got.append(run.fmu.getReal(outs))
+        sim.advance(np.array(u), dt)
+        want.append(sim.outputs())
+    run.free()
+    np.testing.assert_array_equal(np.array(got), np.array(want))
+    assert np.ptp(np.array(want)[:, OUTPUT_NAMES.index("head.a_z")]) > 0.0  # it moved
+
+
 # ------------------------------------------------------------------ MuJoCo errors
 def _host_mujoco_error() -> None:
     """A MuJoCo error raised in this process's own mujoco (an invalid state signature)."""
