@@ -578,13 +578,16 @@ def calibrate(problem: Problem, out_dir: str | Path, *, maxiter: int = 12, popsi
     return report
 
 
-def install_result(report: Mapping, package_data_dir: str | Path | None = None) -> Path:
-    """Write a calibration result as the shipped compliance parameters of its contact model
-    (``<model>.json``: applied to every posture and backrest height, see
-    :func:`seatmodel.control.model_tuning`)."""
+def install_result(report: Mapping, folder: str | Path | None = None) -> Path:
+    """Write a calibration result as the compliance parameters of its contact model that the
+    model reads (``<model>.json``: applied to every posture and backrest height, see
+    :func:`seatmodel.control.model_tuning`), into ``folder``, by default the user's
+    :func:`seatmodel.fmu.project.user_calibrated_dir` (never into the installed package);
+    returns the file written."""
+    from .fmu.project import user_calibrated_dir  # noqa: PLC0415
+
     p = report["problem"]
-    folder = Path(package_data_dir) if package_data_dir else \
-        Path(__file__).resolve().parent / "data" / "calibrated"
+    folder = Path(folder) if folder is not None else user_calibrated_dir()
     folder.mkdir(parents=True, exist_ok=True)
     path = folder / f"{p['contact_model']}.json"
     methods = {ax: c["method"] for ax, c in report.get("method", {}).items()}

@@ -238,7 +238,8 @@ def cmd_calibrate(args) -> int:
         lines += [f"| {k} | {v:.3f} |" for k, v in report["measures"].items()]
         if args.install:
             path = install_result(report)
-            lines += ["", f"installed as the shipped default: `{path}`"]
+            lines += ["", f"installed in the user's calibrated-parameter folder: `{path}` "
+                      "(the model reads it before the shipped file; delete it to go back)"]
         lines.append("")
     out.mkdir(parents=True, exist_ok=True)
     (out / "summary.md").write_text("\n".join(lines) + "\n")
@@ -375,7 +376,9 @@ def build_parser() -> argparse.ArgumentParser:
                         "contact models, as in the seed paper)")
     p.add_argument("--no-resume", action="store_true", help="ignore an existing checkpoint")
     p.add_argument("--install", action="store_true",
-                   help="write the result into the package as the shipped default")
+                   help="write the result where the model reads it first: "
+                        "$SEATMODEL_CALIBRATED_DIR, else $XDG_DATA_HOME/seatmodel/calibrated "
+                        "(~/.local/share/seatmodel/calibrated)")
     _common(p)
     p.set_defaults(func=cmd_calibrate)
 

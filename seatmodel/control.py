@@ -228,22 +228,28 @@ def model_tuning(posture: str, contact_model: str, backrest_support: str,
                  data_dir: str | Path | None = None) -> ModelTuning:
     """The shipped tuning of a configuration.
 
-    Files in ``seatmodel/data/calibrated/`` (written by ``seatmodel calibrate --install``):
+    Files in the user's folder :func:`seatmodel.fmu.project.user_calibrated_dir` (written by
+    ``seatmodel calibrate --install``), then in the shipped ``seatmodel/data/calibrated/``:
     ``<model>_<posture>_<support>.json`` holds a complete tuning for one configuration;
     ``<model>.json`` holds calibrated body and seat compliance parameters (cushions, spine,
     viscera, foam: physical properties that do not change with posture), applied on top of
     each posture's own postural-control values. Without a file: the starting values.
-    ``data_dir`` reads them from another copy of that folder (the FMU's own resources).
-    Raises ``FileNotFoundError`` when the folder itself is missing (never silently the
+    ``data_dir`` reads them from that folder only (the FMU's own resources).
+    Raises ``FileNotFoundError`` when the shipped folder is missing (never silently the
     uncalibrated model).
     """
+    from .fmu.project import user_calibrated_dir  # noqa: PLC0415
+
     folder = (Path(data_dir) if data_dir is not None
               else resources.files("seatmodel").joinpath("data", "calibrated"))
     if not folder.is_dir():
         raise FileNotFoundError(f"the calibrated parameter folder {folder} does not exist "
                                 "(was the seatmodel package or FMU directory deleted?)")
     base = ModelTuning(control=_starting_values(posture))
-    for name in calibrated_file_names(contact_model, posture, backrest_support):
+    folders = [folder] if data_dir is not None else [user_calibrated_dir(), folder]
+    for folder, name in ((f, n) for f in folders
+                         for n in calibrated_file_names(contact_model, posture,
+                                                        backrest_support)):
         try:
             data = json.loads(folder.joinpath(name).read_text())
         except (FileNotFoundError, OSError):

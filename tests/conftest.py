@@ -18,6 +18,22 @@ FS_HZ = 1000.0
 LAB_DURATION_S = 60.0
 
 
+def pytest_configure(config):
+    """A user's ``seatmodel calibrate --install`` must not change the tests' model: the user
+    calibrated-parameter folder is an empty temporary one for the session (subprocesses, such
+    as build_fmu.py, inherit it)."""
+    import tempfile
+
+    config._seatmodel_calibrated = tempfile.TemporaryDirectory(prefix="seatmodel-calibrated-")
+    os.environ["SEATMODEL_CALIBRATED_DIR"] = config._seatmodel_calibrated.name
+
+
+def pytest_unconfigure(config):
+    folder = getattr(config, "_seatmodel_calibrated", None)
+    if folder is not None:
+        folder.cleanup()
+
+
 class LabRuns:
     """Runs of ``simulate`` on the lab signal, computed once per session and reused."""
 

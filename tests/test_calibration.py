@@ -199,3 +199,27 @@ def test_evaluate_scores_an_unstable_candidate_and_lets_a_bug_through(monkeypatc
     monkeypatch.setattr(cal, "_simulator", bug)
     with pytest.raises(TypeError, match="a bug"):
         evaluate(problem, {})
+
+
+def test_installed_calibration_goes_to_the_user_folder_and_the_model_reads_it(tmp_path,
+                                                                              monkeypatch):
+    """install_result writes into $SEATMODEL_CALIBRATED_DIR (never the package); the model
+    then reads it before the shipped file; without it, the shipped one again."""
+    from seatmodel.fmu.project import user_calibrated_dir
+
+    shipped_dir = resources.files("seatmodel").joinpath("data", "calibrated")
+    shipped = json.loads(shipped_dir.joinpath("MB_shear.json").read_text())["parameters"]
+    before = {p.name: p.read_bytes() for p in shipped_dir.iterdir() if p.is_file()}
+    assert not any(user_calibrated_dir().iterdir())  # the session's empty folder (conftest)
+    monkeypatch.setenv("SEATMODEL_CALIBRATED_DIR", str(tmp_path / "user"))
+    values = dict(shipped, cushion_pan_k=4.321e4)
+    report = {"problem": {"contact_model": "MB_shear", "posture": "erect",
+                          "backrest_support": "high", "duration_s": 6.0, "fixed": []},
+              "parameters": values, "seed": 1, "maxiter": 1}
+    path = install_result(report)
+    assert path == tmp_path / "user" / "MB_shear.json"
+    assert {p.name: p.read_bytes() for p in shipped_dir.iterdir() if p.is_file()} == before
+    tuning = model_tuning("erect", "MB_shear", "high")
+    assert tuning.cushion_pan[0] == 4.321e4 and "MB_shear.json" in tuning.source
+    path.unlink()
+    assert model_tuning("erect", "MB_shear", "high").cushion_pan[0] == shipped["cushion_pan_k"]

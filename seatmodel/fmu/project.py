@@ -27,7 +27,7 @@ import seatmodel
 from seatmodel.errors import FmuError
 
 __all__ = ["build_fmus", "default_fmu_dir", "find_fmu", "fmu_search_dirs",
-           "fmu_src_dir", "repo_root", "user_data_dir", "user_fmu_dir"]
+           "fmu_src_dir", "repo_root", "user_calibrated_dir", "user_data_dir", "user_fmu_dir"]
 
 BUILD_HINT = "seatmodel build-fmu"
 """The command that builds the FMUs where :func:`find_fmu` looks."""
@@ -68,6 +68,15 @@ def user_data_dir() -> Path:
     ``~/.local/share/seatmodel``."""
     base = os.environ.get("XDG_DATA_HOME") or str(Path.home() / ".local" / "share")
     return Path(base) / "seatmodel"
+
+
+def user_calibrated_dir() -> Path:
+    """The user's calibrated parameters: ``$SEATMODEL_CALIBRATED_DIR``, else
+    ``user_data_dir()/calibrated`` (by default ``~/.local/share/seatmodel/calibrated``).
+    ``seatmodel calibrate --install`` writes there, and
+    :func:`seatmodel.control.model_tuning` reads a file there before the shipped one."""
+    env = os.environ.get("SEATMODEL_CALIBRATED_DIR", "").strip()
+    return Path(env).expanduser() if env else user_data_dir() / "calibrated"
 
 
 def user_fmu_dir() -> Path:
