@@ -139,72 +139,165 @@ def restraint_actuators(model: mujoco.MjModel) -> list[tuple[str, int, int]]:
     return out
 
 
+@dataclass(frozen=True)
+class OutputProgram:
+    """How every contract output follows from MuJoCo's sensors, as data: the one description
+    that :class:`OutputMap` (Python) and the native FMU's C runtime
+    (``fmu_src/seated_human/seated_human.c``) both execute.
+
+    Indices are positions in ``mjData.sensordata`` and in :data:`OUTPUT_NAMES`. :meth:`text`
+    is the ``<base>.out`` file the FMU reads (format: ``docs/native_fmu.md``), :meth:`parse`
+    reads it back. The parts that depend on the settled state (``sd0``: the displacement
+    offsets, the initial orientations) and on the compiled model (the restraints' axes and
+    arms) are bound by the executor, in Python and C alike.
+    """
+
+    n_out: int
+    acc: tuple[tuple[int, int, float], ...]            # out[dst] = acc[src] + offset
+    disp: tuple[tuple[int, int], ...]                  # out[dst] = sd[src] - sd0[src]
+    vel: tuple[tuple[int, int], ...]                   # out[dst] = sd[src]
+    rot: tuple[tuple[int, int, int, int], ...]         # quaternion sd[q..q+3] -> 3 outputs
+    seat: tuple[int, int]                              # acc[q..q+3] quaternion, acc[p..p+2]
+    parts: tuple[tuple[int, int, int, int, int, int], ...]  # force, torque, point; 3 outputs
+    restraints: tuple[tuple[int, int, int], ...]       # force acc[src], part, reference site
+    totals: tuple[int, int, int, int, int, int]        # seat.F_x..z, seat.M_x..z
+
+    VERSION = 1
+
+    @classmethod
+    def of(cls, model: mujoco.MjModel) -> "OutputProgram":
+        """The program of a compiled scene (its named sensors and restraint actuators)."""
+        s = _SensorMap.of(model)
+        out_index = {n: i for i, n in enumerate(OUTPUT_NAMES)}
+        acc, disp, vel = [], [], []
+        g = (0.0, 0.0, -G_STANDARD)
+        for seg in SEGMENTS_ALL:
+            a = s.adr[f"{seg}-acc"]
+            p = s.adr[f"{seg}-pos"]
+            for k, ax in enumerate("xyz"):
+                acc.append((a.start + k, out_index[f"{seg}.a_{ax}"], g[k]))
+                disp.append((p.start + k, out_index[f"{seg}.d_{ax}"]))
+        for seg in SEGMENTS_ROT:
+            w, al = s.adr[f"{seg}-angvel"], s.adr[f"{seg}-angacc"]
+            for k, ax in enumerate("xyz"):
+                vel.append((w.start + k, out_index[f"{seg}.omega_{ax}"]))
+                acc.append((al.start + k, out_index[f"{seg}.alpha_{ax}"], 0.0))
+        rot = tuple((s.adr[f"{seg}-quat"].start, *(out_index[f"{seg}.r_{ax}"] for ax in "xyz"))
+                    for seg in SEGMENTS_ROT)
+        # forces: contact blocks (force, torque, position: world) of pan, backrest, floor
+        parts = []
+        for part in SEAT_PARTS:
+            b = s.adr[f"{part}-contact"].start
+            parts.append((b, b + 3, b + 6,
+                          *(out_index[f"contact.{part}.F_{ax}"] for ax in "xyz")))
+        restraints = tuple((s.adr[f"{name}-force"].start, part, site)
+                           for name, part, site in restraint_actuators(model))
+        totals = tuple(out_index[f"seat.{q}_{ax}"] for q in "FM" for ax in "xyz")
+        return cls(len(OUTPUT_NAMES), tuple(acc), tuple(disp), tuple(vel), rot,
+                   (s.adr["seat-quat"].start, s.adr["seat-pos"].start), tuple(parts),
+                   restraints, totals)
+
+    def text(self) -> str:
+        """The program as the ``<base>.out`` file (offsets round-trip exactly)."""
+        def rows(key, items, fmt):
+            return [f"{key} {len(items)}"] + [fmt(r) for r in items]
+
+        ints = lambda r: " ".join(str(int(v)) for v in r)  # noqa: E731
+        lines = [f"seatmodel-outputs {self.VERSION}", f"n_out {self.n_out}"]
+        lines += rows("acc", self.acc, lambda r: f"{r[0]} {r[1]} {float(r[2]):.17g}")
+        lines += rows("disp", self.disp, ints) + rows("vel", self.vel, ints)
+        lines += rows("rot", self.rot, ints)
+        lines += [f"seat {ints(self.seat)}"]
+        lines += rows("parts", self.parts, ints) + rows("restraints", self.restraints, ints)
+        lines += [f"totals {ints(self.totals)}"]
+        return "\n".join(lines) + "\n"
+
+    @classmethod
+    def parse(cls, text: str) -> "OutputProgram":
+        """Read a ``<base>.out`` file back (the C runtime's parser, in Python); raises
+        ``ValueError`` on a wrong header, version, count or line width."""
+        lines = iter(text.splitlines())
+
+        def fields(key, width):
+            words = next(lines, "").split()
+            if not words or words[0] != key or len(words) != 1 + width:
+                raise ValueError(f"expected {key!r} and {width} values, got {words}")
+            return words[1:]
+
+        def rows(key, width, number=False):
+            (n,) = fields(key, 1)
+            out = []
+            for _ in range(int(n)):
+                words = next(lines, "").split()
+                if len(words) != width + number:
+                    raise ValueError(f"a {key!r} line needs {width + number} values: {words}")
+                out.append(tuple(int(v) for v in words[:width])
+                           + ((float(words[width]),) if number else ()))
+            return tuple(out)
+
+        head = next(lines, "").split()
+        if head != ["seatmodel-outputs", str(cls.VERSION)]:
+            raise ValueError(f"not a seatmodel-outputs {cls.VERSION} program: {head}")
+        n_out = int(fields("n_out", 1)[0])
+        acc = rows("acc", 2, number=True)
+        disp, vel, rot = rows("disp", 2), rows("vel", 2), rows("rot", 4)
+        seat = tuple(int(v) for v in fields("seat", 2))
+        parts, restraints = rows("parts", 6), rows("restraints", 3)
+        totals = tuple(int(v) for v in fields("totals", 6))
+        if next(lines, None) is not None:
+            raise ValueError("unexpected line after 'totals'")
+        return cls(n_out, acc, disp, vel, rot, seat, parts, restraints, totals)
+
+
 class OutputMap:
-    """Turns sensor records into the contract outputs (vectorised over leading axes).
+    """Turns sensor records into the contract outputs (vectorised over leading axes): the
+    Python executor of an :class:`OutputProgram` (by default the model's own).
 
     ``posvel`` rows supply position/velocity outputs, ``acc`` rows acceleration/force ones;
     see the module docstring for the timing. Everything is precomputed as index arrays and
     small matrices, so one row costs a few tens of microseconds.
     """
 
-    def __init__(self, model: mujoco.MjModel, sd0: np.ndarray) -> None:
-        s = _SensorMap.of(model)
-        out_index = {n: i for i, n in enumerate(OUTPUT_NAMES)}
-        self.n_out = len(OUTPUT_NAMES)
-        acc_src, acc_dst, acc_off, pv_src, pv_dst, pv_off = [], [], [], [], [], []
-        g = np.array([0.0, 0.0, -G_STANDARD])
-        for seg in SEGMENTS_ALL:
-            a = s.adr[f"{seg}-acc"]
-            p = s.adr[f"{seg}-pos"]
-            for k, ax in enumerate("xyz"):
-                acc_src.append(a.start + k); acc_dst.append(out_index[f"{seg}.a_{ax}"])
-                acc_off.append(g[k])
-                pv_src.append(p.start + k); pv_dst.append(out_index[f"{seg}.d_{ax}"])
-                pv_off.append(-sd0[p.start + k])
-        for seg in SEGMENTS_ROT:
-            w, al = s.adr[f"{seg}-angvel"], s.adr[f"{seg}-angacc"]
-            for k, ax in enumerate("xyz"):
-                pv_src.append(w.start + k); pv_dst.append(out_index[f"{seg}.omega_{ax}"])
-                pv_off.append(0.0)
-                acc_src.append(al.start + k); acc_dst.append(out_index[f"{seg}.alpha_{ax}"])
-                acc_off.append(0.0)
-        self.acc_src, self.acc_dst = np.array(acc_src), np.array(acc_dst)
-        self.acc_off = np.array(acc_off)
-        self.pv_src, self.pv_dst, self.pv_off = np.array(pv_src), np.array(pv_dst), np.array(pv_off)
+    def __init__(self, model: mujoco.MjModel, sd0: np.ndarray,
+                 program: OutputProgram | None = None) -> None:
+        prog = OutputProgram.of(model) if program is None else program
+        self.program = prog
+        self.n_out = prog.n_out
+        self.acc_src = np.array([r[0] for r in prog.acc], dtype=int)
+        self.acc_dst = np.array([r[1] for r in prog.acc], dtype=int)
+        self.acc_off = np.array([r[2] for r in prog.acc], dtype=float)
+        pv = prog.disp + prog.vel
+        self.pv_src = np.array([r[0] for r in pv], dtype=int)
+        self.pv_dst = np.array([r[1] for r in pv], dtype=int)
+        self.pv_off = np.array([-sd0[src] for src, _ in prog.disp] + [0.0] * len(prog.vel))
         # rotations: dq = q * conj(q0) for the three segments at once
-        self.quat_src = np.array([np.arange(s.adr[f"{seg}-quat"].start,
-                                            s.adr[f"{seg}-quat"].stop) for seg in SEGMENTS_ROT])
+        self.quat_src = np.array([np.arange(r[0], r[0] + 4) for r in prog.rot])
         self.quat0_conj = _quat_conj(sd0[self.quat_src])
-        self.rot_dst = np.array([[out_index[f"{seg}.r_{ax}"] for ax in "xyz"]
-                                 for seg in SEGMENTS_ROT])
+        self.rot_dst = np.array([r[1:] for r in prog.rot], dtype=int)
         # forces: contact blocks (force, torque, position: world) of pan, backrest, floor
-        parts = SEAT_PARTS
-        blocks = [s.adr[f"{p}-contact"].start for p in parts]
-        self.f_src = np.array([[b + k for k in range(3)] for b in blocks])
-        self.t_src = self.f_src + 3
-        self.p_src = self.f_src + 6
-        self.seat_quat = np.arange(s.adr["seat-quat"].start, s.adr["seat-quat"].stop)
-        self.seat_pos = np.arange(s.adr["seat-pos"].start, s.adr["seat-pos"].stop)
+        self.f_src = np.array([[r[0] + k for k in range(3)] for r in prog.parts])
+        self.t_src = np.array([[r[1] + k for k in range(3)] for r in prog.parts])
+        self.p_src = np.array([[r[2] + k for k in range(3)] for r in prog.parts])
+        self.part_f = np.array([r[3:] for r in prog.parts], dtype=int)
+        self.seat_quat = np.arange(prog.seat[0], prog.seat[0] + 4)
+        self.seat_pos = np.arange(prog.seat[1], prog.seat[1] + 3)
         # restraints: force on the seat in seat axes = -f * axis; moment with the t = 0 arm
         # (the site moves mm against a 0.3 m arm: error < 1 %). Axis and arm are those of
         # the seat-fixed reference site in the compiled model (the FMU reads the same fields)
-        self.restraints = restraint_actuators(model)
-        self.r_src = np.array([s.adr[f"{name}-force"].start for name, _, _ in self.restraints],
-                              dtype=int)
-        self.r_part = np.array([part for _, part, _ in self.restraints], dtype=int)
-        self.r_refsite = np.array([site for _, _, site in self.restraints], dtype=int)
-        fmat = np.zeros((len(parts), 3, len(self.restraints)))
+        self.r_src = np.array([r[0] for r in prog.restraints], dtype=int)
+        self.r_part = np.array([r[1] for r in prog.restraints], dtype=int)
+        self.r_refsite = np.array([r[2] for r in prog.restraints], dtype=int)
+        fmat = np.zeros((len(prog.parts), 3, len(prog.restraints)))
         mmat = np.zeros_like(fmat)
         rot = np.empty(9)
-        for j, (_, i, site) in enumerate(self.restraints):
+        for j, (_, i, site) in enumerate(prog.restraints):
             mujoco.mju_quat2Mat(rot, model.site_quat[site])
             axis = rot.reshape(3, 3)[:, 0].copy()
             fmat[i, :, j] = -axis
             mmat[i, :, j] = np.cross(model.site_pos[site], -axis)
         self.r_fmat, self.r_mmat = fmat, mmat
-        self.total_f = np.array([out_index[f"seat.F_{ax}"] for ax in "xyz"])
-        self.total_m = np.array([out_index[f"seat.M_{ax}"] for ax in "xyz"])
-        self.part_f = np.array([[out_index[f"contact.{p}.F_{ax}"] for ax in "xyz"] for p in parts])
+        self.total_f = np.array(prog.totals[:3], dtype=int)
+        self.total_m = np.array(prog.totals[3:], dtype=int)
 
     def outputs(self, posvel: np.ndarray, acc: np.ndarray) -> np.ndarray:
         """Contract outputs for sensor rows ``posvel`` and ``acc`` (same leading shape)."""

@@ -17,14 +17,22 @@ import mujoco
 import numpy as np
 
 from seatmodel.config import BACKREST_SUPPORTS, CONTACT_MODELS, POSTURES
-from seatmodel.interface import OUTPUT_NAMES
 from seatmodel.parametric import parametric_model
 
-__all__ = ["SETTLED_MAGIC", "combinations", "output_program", "settled_state",
-           "write_model_files"]
+__all__ = ["SETTLED_BLOCKS", "SETTLED_HEADER", "SETTLED_MAGIC", "combinations",
+           "output_program", "read_settled", "settled_state", "write_model_files"]
 
 SETTLED_MAGIC = b"SMSETTL1"
-"""First bytes of a ``<base>.settled`` file."""
+"""First bytes of a ``<base>.settled`` file (the format's version is its last character)."""
+
+SETTLED_HEADER = "<8sqqq"
+"""The ``.settled`` header (``struct``): magic, nstate, nu, nsensordata. The one layout the
+writer and :func:`read_settled` use; the C reader (``load_settled_file`` in
+``fmu_src/seated_human/seated_human.c``) is held to it by ``tests/fmu/test_native_fmu.py``."""
+
+SETTLED_BLOCKS = ("state", "ctrl0", "bias", "sd0")
+"""The little-endian double blocks after the header, in file order: nstate, nu, 6 and
+nsensordata values (``docs/native_fmu.md``)."""
 
 
 def combinations() -> list[tuple[tuple[int, int, int], tuple[str, str, str]]]:
@@ -39,26 +47,13 @@ def combinations() -> list[tuple[tuple[int, int, int], tuple[str, str, str]]]:
 
 
 def output_program(outmap) -> str:
-    """The output program (``<base>.out``) of an :class:`~seatmodel.simulator.OutputMap`."""
-    acc = list(zip(outmap.acc_src, outmap.acc_dst, outmap.acc_off))
-    disp = [(s, d) for s, d in zip(outmap.pv_src, outmap.pv_dst) if ".d_" in OUTPUT_NAMES[d]]
-    vel = [(s, d) for s, d in zip(outmap.pv_src, outmap.pv_dst)
-           if ".d_" not in OUTPUT_NAMES[d]]
-    lines = ["seatmodel-outputs 1", f"n_out {outmap.n_out}", f"acc {len(acc)}"]
-    lines += [f"{s} {d} {float(off):.17g}" for s, d, off in acc]
-    lines += [f"disp {len(disp)}"] + [f"{s} {d}" for s, d in disp]
-    lines += [f"vel {len(vel)}"] + [f"{s} {d}" for s, d in vel]
-    lines += [f"rot {len(outmap.quat_src)}"]
-    lines += [f"{q[0]} {r[0]} {r[1]} {r[2]}" for q, r in zip(outmap.quat_src, outmap.rot_dst)]
-    lines += [f"seat {outmap.seat_quat[0]} {outmap.seat_pos[0]}"]
-    lines += [f"parts {len(outmap.f_src)}"]
-    lines += [f"{f[0]} {t[0]} {p[0]} {d[0]} {d[1]} {d[2]}"
-              for f, t, p, d in zip(outmap.f_src, outmap.t_src, outmap.p_src, outmap.part_f)]
-    lines += [f"restraints {len(outmap.r_src)}"]
-    lines += [f"{s} {c} {site}" for s, c, site in zip(outmap.r_src, outmap.r_part,
-                                                       outmap.r_refsite)]
-    lines += ["totals " + " ".join(str(int(i)) for i in (*outmap.total_f, *outmap.total_m))]
-    return "\n".join(lines) + "\n"
+    """The output program (``<base>.out``) of an :class:`~seatmodel.simulator.OutputMap`: the
+    :class:`~seatmodel.simulator.OutputProgram` it executes, as text."""
+    return outmap.program.text()
+
+
+def _block_sizes(nstate: int, nu: int, nsensordata: int) -> tuple[int, ...]:
+    return (nstate, nu, 6, nsensordata)
 
 
 def settled_state(sim) -> bytes:
@@ -66,12 +61,31 @@ def settled_state(sim) -> bytes:
     m = sim.model
     nstate = mujoco.mj_stateSize(m, mujoco.mjtState.mjSTATE_INTEGRATION)
     parts = [sim._state0, sim._ctrl0, sim._bias, sim._sd0]
-    sizes = (nstate, m.nu, 6, m.nsensordata)
-    for arr, n in zip(parts, sizes):
+    for arr, n in zip(parts, _block_sizes(nstate, m.nu, m.nsensordata)):
         if np.asarray(arr).size != n:
             raise AssertionError("settled state arrays do not match the model")
-    head = SETTLED_MAGIC + struct.pack("<qqq", nstate, m.nu, m.nsensordata)
+    head = struct.pack(SETTLED_HEADER, SETTLED_MAGIC, nstate, m.nu, m.nsensordata)
     return head + b"".join(np.ascontiguousarray(a, dtype="<f8").tobytes() for a in parts)
+
+
+def read_settled(data: bytes) -> dict[str, np.ndarray]:
+    """The blocks of a ``<base>.settled`` file by :data:`SETTLED_BLOCKS` name (and ``sizes``:
+    nstate, nu, nsensordata); raises ``ValueError`` on another magic or a wrong size, as the
+    C reader refuses such a file."""
+    head = struct.calcsize(SETTLED_HEADER)
+    if len(data) < head or data[:8] != SETTLED_MAGIC:
+        raise ValueError(f"not a {SETTLED_MAGIC.decode()} settled state")
+    _, *sizes = struct.unpack(SETTLED_HEADER, data[:head])
+    counts = _block_sizes(*sizes)
+    if len(data) != head + 8 * sum(counts):
+        raise ValueError(f"settled state of {len(data)} bytes, the header's sizes {sizes} "
+                         f"need {head + 8 * sum(counts)}")
+    values = np.frombuffer(data, dtype="<f8", offset=head)
+    out, k = {"sizes": np.array(sizes)}, 0
+    for name, n in zip(SETTLED_BLOCKS, counts):
+        out[name] = values[k:k + n].copy()
+        k += n
+    return out
 
 
 def write_model_files(models_dir: Path) -> list[Path]:

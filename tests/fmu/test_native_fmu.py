@@ -215,6 +215,42 @@ def test_default_occupant_starts_from_the_shipped_settled_state(human_dir):
         assert np.max(np.abs(got[acc])) < 0.01
 
 
+# ------------------------------------------------------------------ the files Python and C share
+def test_the_fmus_output_programs_are_the_ones_python_executes(human_dir):
+    """Every <base>.out in the FMU parses to the OutputProgram that OutputMap executes for
+    that combination (the C runtime runs the same data: see the bit-for-bit runs below)."""
+    from seatmodel.fmu.model_files import combinations
+    from seatmodel.simulator import OutputProgram
+
+    models = human_dir / "resources" / "models"
+    for _, (cm, po, su) in combinations():
+        got = OutputProgram.parse((models / f"{cm}_{po}_{su}.out").read_text(encoding="ascii"))
+        want = Simulator({"contact_model": cm, "posture": po, "backrest_support": su})
+        assert got == want.outmap.program, (cm, po, su)
+
+
+@pytest.mark.parametrize("ext, change, match", [
+    (".out", lambda b: b.replace(b"seatmodel-outputs 1", b"seatmodel-outputs 2", 1),
+     "not a seatmodel-outputs 1 program"),
+    (".settled", lambda b: b"SMSETTL2" + b[8:], "does not belong to"),
+    (".settled", lambda b: b[:-8], "does not belong to"),
+    (".settled", lambda b: b[:8] + (1).to_bytes(8, "little") + b[16:], "does not belong to"),
+])
+def test_c_runtime_refuses_a_file_of_another_version_or_size(human_dir, tmp_path, ext, change,
+                                                            match):
+    """The C readers check what the Python writers write: the version and the sizes."""
+    copy = tmp_path / "fmu"
+    shutil.copytree(human_dir, copy)
+    for path in (copy / "resources" / "models").glob(f"*{ext}"):
+        path.write_bytes(change(path.read_bytes()))
+    run = Logged(copy, "refused")
+    run.fmu.setupExperiment(startTime=0.0)
+    run.fmu.enterInitializationMode()
+    run.fmu.setInteger([run.vr["contact_model"]], [2])
+    run.expect_error(run.fmu.exitInitializationMode, match=match)
+    run.fmu.freeInstance()
+
+
 # ------------------------------------------------------------------ one step-splitting rule
 AWKWARD_SPANS = [(0.0015, 1e-3), (1e-3 * (1 + 1e-12), 1e-3), (1e-3 * (1 - 1e-12), 1e-3),
                  (0.0025, 1e-3), (0.0035, 1e-3), (0.003 - 1e-11, 1e-3), (0.003 - 1e-13, 1e-3),
@@ -242,7 +278,10 @@ def test_c_runtime_splits_steps_by_the_python_rule(human_dir):
 @pytest.mark.parametrize("dt", [0.0015, 1e-3 * (1 + 1e-12), 0.0025])
 def test_awkward_communication_steps_equal_simulator_advance(human_dir, dt):
     """doStep of a span that is not whole physics steps (or only nearly) gives the
-    Simulator.advance outputs bit for bit."""
+    Simulator.advance outputs bit for bit. The FMU starts from the shipped .settled file and
+    executes the shipped .out program: equal outputs at every step also hold the C reader
+    to the Python writer field by field (state, ctrl0, bias, sd0) and the C executor of the
+    output program to OutputMap.outputs_row."""
     run = _initialised(human_dir, "awkward", {"contact_model": 2})
     sim = Simulator({"contact_model": 2})
     ins = [run.vr[n] for n in ("seat.a_x", "seat.a_y", "seat.a_z", "seat.alpha_x",
