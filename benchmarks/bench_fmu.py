@@ -34,9 +34,9 @@ import numpy as np
 from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave, fmi2Real, fmi2ValueReference
 
-from seatmodel.excitation import lab_input, random_noise
 from seatmodel.interface import INPUT_NAMES, enum_value
 from seatmodel.simulator import Simulator
+from seatmodel.studies import LabRun
 
 HERE = Path(__file__).resolve().parent
 NATIVE = HERE.parent / "fmu_src" / "native"
@@ -119,8 +119,8 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     if shutil.which("gcc") is None:
         raise SystemExit("bench_fmu needs gcc for its C hosts")
-    n = int(round(args.seconds * 1000))
-    acc = lab_input(random_noise(args.seconds + 1e-3, 1000.0, rms=0.3, seed=0)[:n], "z")
+    acc = LabRun("MB_shear", "z", args.seconds).record()[1][:-1]  # an input per step
+    n = acc.shape[0]
     print(f"{args.seconds:g} s of 0.3 m/s2 rms vertical input at 1 ms communication steps; "
           f"minimum of {args.repeat} runs; us per step (real-time factor)")
     print(f"{'model':12s} {'bare mj_step':>14s} {'C host':>14s} {'C/bare':>7s} "

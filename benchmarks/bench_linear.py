@@ -57,20 +57,18 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def _run(cm: str, repeat: int, cache: Path) -> int:
-    from seatmodel.excitation import lab_input, random_noise
     from seatmodel.interface import INPUT_NAMES, OUTPUT_NAMES
     from seatmodel.linear import linearize, linearize_mujoco, output_map_jacobians
     from seatmodel.scene import DRIVE_ACTUATORS
     from seatmodel.simulator import Simulator, simulate
+    from seatmodel.studies import LabRun
 
     def empty_cache() -> None:
         for p in cache.glob("*"):
             p.unlink()
 
     f = np.linspace(0.5, 20.0, 200)
-    n = 60001
-    t = np.arange(n) / 1000.0
-    acc = lab_input(random_noise(60.001, 1000.0, rms=0.3, seed=0)[:n], "z")
+    t, acc = LabRun(cm, "z", 60.0).record()
 
     def linear_total():
         model = linearize(cm).select(inputs=INPUT_NAMES[:3])

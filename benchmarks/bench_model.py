@@ -19,8 +19,8 @@ import mujoco
 import numpy as np
 
 from seatmodel.config import CONTACT_MODELS
-from seatmodel.excitation import lab_input, random_noise
 from seatmodel.simulator import Simulator, simulate
+from seatmodel.studies import LabRun
 
 
 def bare_loop_us(sim: Simulator, controls: np.ndarray) -> float:
@@ -39,10 +39,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--repeat", type=int, default=3, help="runs per figure (minimum kept)")
     parser.add_argument("--models", nargs="*", default=list(CONTACT_MODELS))
     args = parser.parse_args(argv)
-    fs = 1000.0
-    n = int(round(args.seconds * fs)) + 1
-    t = np.arange(n) / fs
-    acc = lab_input(random_noise(args.seconds + 1 / fs, fs, rms=0.3, seed=0)[:n], "z")
+    t, acc = LabRun("MB_shear", "z", args.seconds).record()
+    n = t.size
     print(f"{args.seconds:g} s of vertical random input at 1 ms; minimum of {args.repeat} runs")
     print(f"{'model':12s} {'simulate us/step':>17s} {'bare mj_step us/step':>21s} "
           f"{'ratio':>6s} {'RT factor simulate':>19s} {'RT factor bare':>15s}")

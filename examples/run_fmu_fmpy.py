@@ -11,8 +11,8 @@ from pathlib import Path
 import numpy as np
 from fmpy import simulate_fmu
 
-from seatmodel.excitation import random_noise
 from seatmodel.interface import enum_value
+from seatmodel.studies import LabRun
 
 INPUTS = ("seat.a_x", "seat.a_y", "seat.a_z", "seat.alpha_x", "seat.alpha_y", "seat.alpha_z")
 
@@ -21,11 +21,11 @@ def run(fmu: str | Path = "build/fmu/SeatedHuman.fmu", *, duration: float = 10.0
         contact_model: str = "MB_shear", axis: str = "z", show_plot: bool = True,
         plot_path: str | Path | None = None) -> np.ndarray:
     """Simulate ``duration`` s of the lab signal along ``axis``; returns fmpy's result."""
-    fs = 1000.0
-    n = int(round(duration * fs)) + 1
-    signal = np.zeros(n, dtype=[("time", "f8")] + [(name, "f8") for name in INPUTS])
-    signal["time"] = np.arange(n) / fs
-    signal[f"seat.a_{axis}"] = random_noise(duration + 1 / fs, fs, rms=0.3, seed=0)[:n]
+    t, acc = LabRun(contact_model, axis, duration).record()
+    signal = np.zeros(t.size, dtype=[("time", "f8")] + [(name, "f8") for name in INPUTS])
+    signal["time"] = t
+    for k, name in enumerate(INPUTS):
+        signal[name] = acc[:, k]
     outputs = [f"{seg}.a_{a}" for seg in ("head", "trunk") for a in "xyz"] + ["seat.F_z"]
     result = simulate_fmu(str(fmu), start_time=0.0, stop_time=duration, step_size=1e-3,
                           output_interval=1e-3, input=signal, output=outputs,

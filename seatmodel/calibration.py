@@ -235,13 +235,13 @@ def _lab(problem: Problem, tuning: ModelTuning, axis: str, sim=None,
          duration_s: float | None = None):
     """A random lab run in ``axis`` (``duration_s``, default the problem's) from the settled
     state of ``sim`` (a new Simulator if None)."""
-    from .excitation import lab_input, random_noise
     from .simulator import run_from_rest
+    from .studies import LabRun
 
     duration = problem.duration_s if duration_s is None else duration_s
-    n = int(round(duration * FS_HZ))
-    t = np.arange(n) / FS_HZ
-    acc = lab_input(random_noise(duration, FS_HZ, rms=problem.rms, seed=problem.seed), axis)
+    # duration * FS_HZ samples, 0 .. duration - 1/FS_HZ: the record of one sample less
+    t, acc = LabRun(problem.contact_model, axis, duration - 1.0 / FS_HZ, problem.rms,
+                    problem.seed).record()
     return run_from_rest(sim if sim is not None else _simulator(problem, tuning), t, acc)
 
 

@@ -69,15 +69,12 @@ def cmd_build_fmu(args) -> int:
 def cmd_simulate(args) -> int:
     import numpy as np
 
-    from seatmodel.excitation import lab_input, random_noise
     from seatmodel.plotting import _new_figure, _save
     from seatmodel.simulator import simulate
+    from seatmodel.studies import LabRun
 
-    fs = 1000.0
-    n = int(round(args.duration * fs)) + 1
-    t = np.arange(n) / fs
-    acc = lab_input(random_noise(args.duration + 1 / fs, fs, rms=args.rms, seed=args.seed)[:n],
-                    args.axis)
+    t, acc = LabRun(args.contact_model, args.axis, args.duration, args.rms,
+                    args.seed).record()
     params = {"posture": args.posture, "backrest_support": args.backrest_support}
     r = simulate(t, acc, args.contact_model, params)
     out = args.out
@@ -110,9 +107,8 @@ def cmd_simulate(args) -> int:
 def cmd_transmissibility(args) -> int:
     from seatmodel.plotting import plot_transmissibility_grid
     from seatmodel.simulator import simulate
-    from seatmodel.studies import AXES, LAB_FS_HZ, transmissibility_set
+    from seatmodel.studies import AXES, LabRun, transmissibility_set
     import numpy as np
-    from seatmodel.excitation import lab_input, random_noise
 
     out = args.out
     out.mkdir(parents=True, exist_ok=True)
@@ -129,10 +125,8 @@ def cmd_transmissibility(args) -> int:
         if args.method == "linear":
             curves = linear_set(linear, ax)
         else:
-            n = int(round(args.duration * LAB_FS_HZ)) + 1
-            t = np.arange(n) / LAB_FS_HZ
-            acc = lab_input(random_noise(args.duration + 1 / LAB_FS_HZ, LAB_FS_HZ,
-                                         rms=args.rms, seed=args.seed)[:n], ax)
+            t, acc = LabRun(args.contact_model, ax, args.duration, args.rms,
+                            args.seed).record()
             r = simulate(t, acc, args.contact_model, params)
             curves = transmissibility_set(r, ax)
         plot_transmissibility_grid({args.contact_model: curves},

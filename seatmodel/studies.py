@@ -47,6 +47,21 @@ class LabRun:
     seed: int = 0
     parameters: Mapping[str, object] = field(default_factory=dict)
 
+    def record(self) -> tuple[np.ndarray, np.ndarray]:
+        """The lab record, the one way a lab run's input is built (the FMU runs, ``seatmodel
+        simulate`` and ``transmissibility``, calibration, the benchmarks and the tests):
+        ``time`` (s), ``round(duration_s * LAB_FS_HZ) + 1`` samples at :data:`LAB_FS_HZ` from
+        0 to ``duration_s``, and the seat input (samples, 6): band-limited random noise
+        (:func:`~seatmodel.excitation.random_noise` of ``rms``, ``seed``, drawn for one sample
+        more than ``duration_s``) along ``axis`` (:func:`~seatmodel.excitation.lab_input`).
+        Calibration's runs and the tests' lab runs of ``d`` seconds are ``d * LAB_FS_HZ``
+        samples, the record of ``duration_s = d - 1 / LAB_FS_HZ``."""
+        n = int(round(self.duration_s * LAB_FS_HZ))
+        t = np.arange(n + 1) / LAB_FS_HZ
+        sig = random_noise(self.duration_s + 1.0 / LAB_FS_HZ, LAB_FS_HZ, rms=self.rms,
+                           seed=self.seed)[: n + 1]
+        return t, lab_input(sig, self.axis)
+
 
 def lab_outputs() -> list[str]:
     names = [f"{s}.a_{a}" for s in LAB_TRANSLATION for a in AXES]
@@ -68,11 +83,7 @@ def run_lab_fmu(fmu_path: str | os.PathLike, run: LabRun, *,
     """
     from .cosim.harness import CoSimulation, Signal
 
-    n = int(round(run.duration_s * LAB_FS_HZ))
-    t = np.arange(n + 1) / LAB_FS_HZ
-    sig = random_noise(run.duration_s + 1.0 / LAB_FS_HZ, LAB_FS_HZ, rms=run.rms,
-                       seed=run.seed)[: n + 1]
-    acc = lab_input(sig, run.axis)
+    t, acc = run.record()
     names = ("seat.a_x", "seat.a_y", "seat.a_z", "seat.alpha_x", "seat.alpha_y", "seat.alpha_z")
     params = {"contact_model": run.contact_model, **dict(run.parameters)}
     signals = {f"occupant.{names[k]}": Signal(t, acc[:, k], interpolation="hold")

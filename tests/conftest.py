@@ -8,11 +8,10 @@ import shutil
 import stat
 from pathlib import Path
 
-import numpy as np
 import pytest
 
-from seatmodel.excitation import lab_input, random_noise
 from seatmodel.simulator import simulate
+from seatmodel.studies import LabRun
 
 FS_HZ = 1000.0
 LAB_DURATION_S = 60.0
@@ -44,8 +43,8 @@ class LabRuns:
                  duration: float = LAB_DURATION_S, **parameters):
         key = (contact_model, axis, rms, seed, duration, tuple(sorted(parameters.items())))
         if key not in self._cache:
-            t = np.arange(int(round(duration * FS_HZ))) / FS_HZ
-            acc = lab_input(random_noise(duration, FS_HZ, rms=rms, seed=seed), axis)
+            # duration * FS_HZ samples (0 .. duration - 1/FS_HZ), as calibration's runs
+            t, acc = LabRun(contact_model, axis, duration - 1.0 / FS_HZ, rms, seed).record()
             self._cache[key] = simulate(t, acc, contact_model, parameters or None)
         return self._cache[key]
 
