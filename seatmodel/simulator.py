@@ -199,16 +199,17 @@ class OutputProgram:
 
     def text(self) -> str:
         """The program as the ``<base>.out`` file (offsets round-trip exactly)."""
-        def rows(key, items, fmt):
+        def ints(row) -> str:
+            return " ".join(str(int(v)) for v in row)
+
+        def rows(key, items, fmt=ints) -> list[str]:
             return [f"{key} {len(items)}"] + [fmt(r) for r in items]
 
-        ints = lambda r: " ".join(str(int(v)) for v in r)  # noqa: E731
         lines = [f"seatmodel-outputs {self.VERSION}", f"n_out {self.n_out}"]
         lines += rows("acc", self.acc, lambda r: f"{r[0]} {r[1]} {float(r[2]):.17g}")
-        lines += rows("disp", self.disp, ints) + rows("vel", self.vel, ints)
-        lines += rows("rot", self.rot, ints)
+        lines += rows("disp", self.disp) + rows("vel", self.vel) + rows("rot", self.rot)
         lines += [f"seat {ints(self.seat)}"]
-        lines += rows("parts", self.parts, ints) + rows("restraints", self.restraints, ints)
+        lines += rows("parts", self.parts) + rows("restraints", self.restraints)
         lines += [f"totals {ints(self.totals)}"]
         return "\n".join(lines) + "\n"
 
