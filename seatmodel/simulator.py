@@ -54,6 +54,7 @@ from .names import (ACC, ANGACC, ANGVEL, BASE_JOINT, CONTACT, DRIVE_ACTUATORS, F
                     SEAT_PARTS, SETPOINT_PREFIXES, restraint_actuator, sensor)
 from .parametric import at_defaults, parametric_model
 from .scene import build_scene
+from .steps import REMAINDER_MIN, whole_steps
 
 SETTLE_S = 12.0
 """Simulated settling time before t = 0 (s)."""
@@ -106,12 +107,6 @@ def _quat_conj(q: np.ndarray) -> np.ndarray:
     return q * np.array([1.0, -1.0, -1.0, -1.0])
 
 
-def _rotate_inv(q: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """Express world vectors ``v`` (..., 3) in the frame of quaternion ``q`` (..., 4)."""
-    qv = np.concatenate([np.zeros(v.shape[:-1] + (1,)), v], axis=-1)
-    return _quat_mul(_quat_mul(_quat_conj(q), qv), q)[..., 1:]
-
-
 @dataclass(frozen=True)
 class _SensorMap:
     """Addresses of the named sensors in ``sensordata``."""
@@ -145,73 +140,166 @@ def restraint_actuators(model: mujoco.MjModel) -> list[tuple[str, int, int]]:
     return out
 
 
+@dataclass(frozen=True)
+class OutputProgram:
+    """How every contract output follows from MuJoCo's sensors, as data: the one description
+    that :class:`OutputMap` (Python) and the native FMU's C runtime
+    (``fmu_src/seated_human/seated_human.c``) both execute.
+
+    Indices are positions in ``mjData.sensordata`` and in :data:`OUTPUT_NAMES`. :meth:`text`
+    is the ``<base>.out`` file the FMU reads (format: ``docs/native_fmu.md``), :meth:`parse`
+    reads it back. The parts that depend on the settled state (``sd0``: the displacement
+    offsets, the initial orientations) and on the compiled model (the restraints' axes and
+    arms) are bound by the executor, in Python and C alike.
+    """
+
+    n_out: int
+    acc: tuple[tuple[int, int, float], ...]            # out[dst] = acc[src] + offset
+    disp: tuple[tuple[int, int], ...]                  # out[dst] = sd[src] - sd0[src]
+    vel: tuple[tuple[int, int], ...]                   # out[dst] = sd[src]
+    rot: tuple[tuple[int, int, int, int], ...]         # quaternion sd[q..q+3] -> 3 outputs
+    seat: tuple[int, int]                              # acc[q..q+3] quaternion, acc[p..p+2]
+    parts: tuple[tuple[int, int, int, int, int, int], ...]  # force, torque, point; 3 outputs
+    restraints: tuple[tuple[int, int, int], ...]       # force acc[src], part, reference site
+    totals: tuple[int, int, int, int, int, int]        # seat.F_x..z, seat.M_x..z
+
+    VERSION = 1
+
+    @classmethod
+    def of(cls, model: mujoco.MjModel) -> "OutputProgram":
+        """The program of a compiled scene (its named sensors and restraint actuators)."""
+        s = _SensorMap.of(model)
+        out_index = {n: i for i, n in enumerate(OUTPUT_NAMES)}
+        acc, disp, vel = [], [], []
+        g = (0.0, 0.0, -G_STANDARD)
+        for seg in SEGMENTS_ALL:
+            a = s.adr[sensor(seg, ACC)]
+            p = s.adr[sensor(seg, POS)]
+            for k, ax in enumerate("xyz"):
+                acc.append((a.start + k, out_index[f"{seg}.a_{ax}"], g[k]))
+                disp.append((p.start + k, out_index[f"{seg}.d_{ax}"]))
+        for seg in SEGMENTS_ROT:
+            w, al = s.adr[sensor(seg, ANGVEL)], s.adr[sensor(seg, ANGACC)]
+            for k, ax in enumerate("xyz"):
+                vel.append((w.start + k, out_index[f"{seg}.omega_{ax}"]))
+                acc.append((al.start + k, out_index[f"{seg}.alpha_{ax}"], 0.0))
+        rot = tuple((s.adr[sensor(seg, QUAT)].start, *(out_index[f"{seg}.r_{ax}"] for ax in "xyz"))
+                    for seg in SEGMENTS_ROT)
+        # forces: contact blocks (force, torque, position: world) of pan, backrest, floor
+        parts = []
+        for part in SEAT_PARTS:
+            b = s.adr[sensor(part, CONTACT)].start
+            parts.append((b, b + 3, b + 6,
+                          *(out_index[f"contact.{part}.F_{ax}"] for ax in "xyz")))
+        restraints = tuple((s.adr[sensor(name, FORCE)].start, part, site)
+                           for name, part, site in restraint_actuators(model))
+        totals = tuple(out_index[f"seat.{q}_{ax}"] for q in "FM" for ax in "xyz")
+        return cls(len(OUTPUT_NAMES), tuple(acc), tuple(disp), tuple(vel), rot,
+                   (s.adr[sensor(SEAT_BASE, QUAT)].start, s.adr[sensor(SEAT_BASE, POS)].start), tuple(parts),
+                   restraints, totals)
+
+    def text(self) -> str:
+        """The program as the ``<base>.out`` file (offsets round-trip exactly)."""
+        def ints(row) -> str:
+            return " ".join(str(int(v)) for v in row)
+
+        def rows(key, items, fmt=ints) -> list[str]:
+            return [f"{key} {len(items)}"] + [fmt(r) for r in items]
+
+        lines = [f"seatmodel-outputs {self.VERSION}", f"n_out {self.n_out}"]
+        lines += rows("acc", self.acc, lambda r: f"{r[0]} {r[1]} {float(r[2]):.17g}")
+        lines += rows("disp", self.disp) + rows("vel", self.vel) + rows("rot", self.rot)
+        lines += [f"seat {ints(self.seat)}"]
+        lines += rows("parts", self.parts) + rows("restraints", self.restraints)
+        lines += [f"totals {ints(self.totals)}"]
+        return "\n".join(lines) + "\n"
+
+    @classmethod
+    def parse(cls, text: str) -> "OutputProgram":
+        """Read a ``<base>.out`` file back (the C runtime's parser, in Python); raises
+        ``ValueError`` on a wrong header, version, count or line width."""
+        lines = iter(text.splitlines())
+
+        def fields(key, width):
+            words = next(lines, "").split()
+            if not words or words[0] != key or len(words) != 1 + width:
+                raise ValueError(f"expected {key!r} and {width} values, got {words}")
+            return words[1:]
+
+        def rows(key, width, number=False):
+            (n,) = fields(key, 1)
+            out = []
+            for _ in range(int(n)):
+                words = next(lines, "").split()
+                if len(words) != width + number:
+                    raise ValueError(f"a {key!r} line needs {width + number} values: {words}")
+                out.append(tuple(int(v) for v in words[:width])
+                           + ((float(words[width]),) if number else ()))
+            return tuple(out)
+
+        head = next(lines, "").split()
+        if head != ["seatmodel-outputs", str(cls.VERSION)]:
+            raise ValueError(f"not a seatmodel-outputs {cls.VERSION} program: {head}")
+        n_out = int(fields("n_out", 1)[0])
+        acc = rows("acc", 2, number=True)
+        disp, vel, rot = rows("disp", 2), rows("vel", 2), rows("rot", 4)
+        seat = tuple(int(v) for v in fields("seat", 2))
+        parts, restraints = rows("parts", 6), rows("restraints", 3)
+        totals = tuple(int(v) for v in fields("totals", 6))
+        if next(lines, None) is not None:
+            raise ValueError("unexpected line after 'totals'")
+        return cls(n_out, acc, disp, vel, rot, seat, parts, restraints, totals)
+
+
 class OutputMap:
-    """Turns sensor records into the contract outputs (vectorised over leading axes).
+    """Turns sensor records into the contract outputs (vectorised over leading axes): the
+    Python executor of an :class:`OutputProgram` (by default the model's own).
 
     ``posvel`` rows supply position/velocity outputs, ``acc`` rows acceleration/force ones;
     see the module docstring for the timing. Everything is precomputed as index arrays and
     small matrices, so one row costs a few tens of microseconds.
     """
 
-    def __init__(self, model: mujoco.MjModel, sd0: np.ndarray) -> None:
-        s = _SensorMap.of(model)
-        out_index = {n: i for i, n in enumerate(OUTPUT_NAMES)}
-        self.n_out = len(OUTPUT_NAMES)
-        acc_src, acc_dst, acc_off, pv_src, pv_dst, pv_off = [], [], [], [], [], []
-        g = np.array([0.0, 0.0, -G_STANDARD])
-        for seg in SEGMENTS_ALL:
-            a = s.adr[sensor(seg, ACC)]
-            p = s.adr[sensor(seg, POS)]
-            for k, ax in enumerate("xyz"):
-                acc_src.append(a.start + k); acc_dst.append(out_index[f"{seg}.a_{ax}"])
-                acc_off.append(g[k])
-                pv_src.append(p.start + k); pv_dst.append(out_index[f"{seg}.d_{ax}"])
-                pv_off.append(-sd0[p.start + k])
-        for seg in SEGMENTS_ROT:
-            w, al = s.adr[sensor(seg, ANGVEL)], s.adr[sensor(seg, ANGACC)]
-            for k, ax in enumerate("xyz"):
-                pv_src.append(w.start + k); pv_dst.append(out_index[f"{seg}.omega_{ax}"])
-                pv_off.append(0.0)
-                acc_src.append(al.start + k); acc_dst.append(out_index[f"{seg}.alpha_{ax}"])
-                acc_off.append(0.0)
-        self.acc_src, self.acc_dst = np.array(acc_src), np.array(acc_dst)
-        self.acc_off = np.array(acc_off)
-        self.pv_src, self.pv_dst, self.pv_off = np.array(pv_src), np.array(pv_dst), np.array(pv_off)
+    def __init__(self, model: mujoco.MjModel, sd0: np.ndarray,
+                 program: OutputProgram | None = None) -> None:
+        prog = OutputProgram.of(model) if program is None else program
+        self.program = prog
+        self.n_out = prog.n_out
+        self.acc_src = np.array([r[0] for r in prog.acc], dtype=int)
+        self.acc_dst = np.array([r[1] for r in prog.acc], dtype=int)
+        self.acc_off = np.array([r[2] for r in prog.acc], dtype=float)
+        pv = prog.disp + prog.vel
+        self.pv_src = np.array([r[0] for r in pv], dtype=int)
+        self.pv_dst = np.array([r[1] for r in pv], dtype=int)
+        self.pv_off = np.array([-sd0[src] for src, _ in prog.disp] + [0.0] * len(prog.vel))
         # rotations: dq = q * conj(q0) for the three segments at once
-        self.quat_src = np.array([np.arange(s.adr[sensor(seg, QUAT)].start,
-                                            s.adr[sensor(seg, QUAT)].stop) for seg in SEGMENTS_ROT])
+        self.quat_src = np.array([np.arange(r[0], r[0] + 4) for r in prog.rot])
         self.quat0_conj = _quat_conj(sd0[self.quat_src])
-        self.rot_dst = np.array([[out_index[f"{seg}.r_{ax}"] for ax in "xyz"]
-                                 for seg in SEGMENTS_ROT])
+        self.rot_dst = np.array([r[1:] for r in prog.rot], dtype=int)
         # forces: contact blocks (force, torque, position: world) of pan, backrest, floor
-        parts = SEAT_PARTS
-        blocks = [s.adr[sensor(p, CONTACT)].start for p in parts]
-        self.f_src = np.array([[b + k for k in range(3)] for b in blocks])
-        self.t_src = self.f_src + 3
-        self.p_src = self.f_src + 6
-        seat_quat, seat_pos = s.adr[sensor(SEAT_BASE, QUAT)], s.adr[sensor(SEAT_BASE, POS)]
-        self.seat_quat = np.arange(seat_quat.start, seat_quat.stop)
-        self.seat_pos = np.arange(seat_pos.start, seat_pos.stop)
+        self.f_src = np.array([[r[0] + k for k in range(3)] for r in prog.parts])
+        self.t_src = np.array([[r[1] + k for k in range(3)] for r in prog.parts])
+        self.p_src = np.array([[r[2] + k for k in range(3)] for r in prog.parts])
+        self.part_f = np.array([r[3:] for r in prog.parts], dtype=int)
+        self.seat_quat = np.arange(prog.seat[0], prog.seat[0] + 4)
+        self.seat_pos = np.arange(prog.seat[1], prog.seat[1] + 3)
         # restraints: force on the seat in seat axes = -f * axis; moment with the t = 0 arm
         # (the site moves mm against a 0.3 m arm: error < 1 %). Axis and arm are those of
         # the seat-fixed reference site in the compiled model (the FMU reads the same fields)
-        self.restraints = restraint_actuators(model)
-        self.r_src = np.array([s.adr[sensor(name, FORCE)].start for name, _, _ in self.restraints],
-                              dtype=int)
-        self.r_part = np.array([part for _, part, _ in self.restraints], dtype=int)
-        self.r_refsite = np.array([site for _, _, site in self.restraints], dtype=int)
-        fmat = np.zeros((len(parts), 3, len(self.restraints)))
+        self.r_src = np.array([r[0] for r in prog.restraints], dtype=int)
+        self.r_part = np.array([r[1] for r in prog.restraints], dtype=int)
+        self.r_refsite = np.array([r[2] for r in prog.restraints], dtype=int)
+        fmat = np.zeros((len(prog.parts), 3, len(prog.restraints)))
         mmat = np.zeros_like(fmat)
         rot = np.empty(9)
-        for j, (_, i, site) in enumerate(self.restraints):
+        for j, (_, i, site) in enumerate(prog.restraints):
             mujoco.mju_quat2Mat(rot, model.site_quat[site])
             axis = rot.reshape(3, 3)[:, 0].copy()
             fmat[i, :, j] = -axis
             mmat[i, :, j] = np.cross(model.site_pos[site], -axis)
         self.r_fmat, self.r_mmat = fmat, mmat
-        self.total_f = np.array([out_index[f"seat.F_{ax}"] for ax in "xyz"])
-        self.total_m = np.array([out_index[f"seat.M_{ax}"] for ax in "xyz"])
-        self.part_f = np.array([[out_index[f"contact.{p}.F_{ax}"] for ax in "xyz"] for p in parts])
+        self.total_f = np.array(prog.totals[:3], dtype=int)
+        self.total_m = np.array(prog.totals[3:], dtype=int)
 
     def outputs(self, posvel: np.ndarray, acc: np.ndarray) -> np.ndarray:
         """Contract outputs for sensor rows ``posvel`` and ``acc`` (same leading shape)."""
@@ -582,12 +670,7 @@ class Simulator:
         np.add(u, self._bias, out=self._drive_ctrl)
         h = self._h
         target = d.time + dt_s
-        if abs(dt_s - h) <= 1e-9 * h:
-            n_full = 1
-        else:
-            n_full = int(round(dt_s / h))
-            if abs(dt_s - n_full * h) > 1e-9 * h:  # not a whole number of physics steps
-                n_full = int(math.floor(dt_s / h))
+        n_full, _ = whole_steps(dt_s, h)  # then the remainder, up to the target time
         acc_rows, sensordata = self._acc_rows, d.sensordata
         step1, step2 = mujoco.mj_step1, mujoco.mj_step2
         for _ in range(n_full):
@@ -595,7 +678,7 @@ class Simulator:
             acc_rows[:] = sensordata
             step1(m, d)
         rest = target - d.time
-        if rest > 1e-6 * h:
+        if rest > REMAINDER_MIN * h:
             m.opt.timestep = rest
             try:
                 step2(m, d)
@@ -735,10 +818,8 @@ def run_from_rest(sim: Simulator, time, seat_acc) -> Result:
 
 
 def _run(sim: Simulator, time: np.ndarray, seat_acc: np.ndarray, dt: float) -> Result:
-    h = sim.model.opt.timestep
-    ratio = dt / h
-    n_sub = int(round(ratio))
-    if n_sub >= 1 and abs(ratio - n_sub) < 1e-9 * max(1.0, ratio):
+    n_sub, whole = whole_steps(dt, sim.model.opt.timestep)
+    if whole and n_sub >= 1:
         out = _rollout(sim, seat_acc, n_sub)
     else:  # communication step not a multiple of the physics step: step like the FMU
         out = np.empty((time.size, len(OUTPUT_NAMES)))
