@@ -30,7 +30,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-REF_MASS_KG = 73.0
+from .config import check_parameter
+
 REF_STATURE_M = 1.741
 
 #: de Leva 1996 Table 4, male: segment -> (length_m_ref, mass_frac, com_frac_from_first_endpoint,
@@ -85,10 +86,9 @@ class Anthropometry:
     stature_m: float = 1.75
 
     def __post_init__(self) -> None:
-        if not 30.0 <= self.body_mass_kg <= 200.0:
-            raise ValueError(f"body mass {self.body_mass_kg} kg is outside 30..200 kg")
-        if not 1.2 <= self.stature_m <= 2.3:
-            raise ValueError(f"stature {self.stature_m} m is outside 1.2..2.3 m")
+        # the contract's ranges (body.mass, body.stature), by its one checker
+        check_parameter("body.mass", self.body_mass_kg)
+        check_parameter("body.stature", self.stature_m)
 
     @property
     def length_scale(self) -> float:

@@ -31,7 +31,18 @@ def test_de_leva_reference_man():
     assert a["thigh_l"].length_m == pytest.approx(0.4222, abs=1e-4)
 
 
-@pytest.mark.parametrize("mass,stature", [(10.0, 1.75), (75.0, 3.0)])
-def test_out_of_range(mass, stature):
-    with pytest.raises(ValueError):
+@pytest.mark.parametrize("mass,stature,name", [(10.0, 1.75, "body.mass"), (44.9, 1.75, "body.mass"),
+                                               (120.1, 1.75, "body.mass"),
+                                               (75.0, 1.49, "body.stature"),
+                                               (75.0, 2.01, "body.stature"),
+                                               (75.0, 3.0, "body.stature")])
+def test_out_of_the_contracts_range(mass, stature, name):
+    """The contract's ranges (45-120 kg, 1.5-2.0 m), named in the message."""
+    with pytest.raises(ValueError, match=name):
         Anthropometry(mass, stature)
+
+
+def test_the_contracts_range_limits_are_accepted():
+    for mass, stature in ((45.0, 1.5), (120.0, 2.0)):
+        assert sum(s.mass_kg for s in Anthropometry(mass, stature).segments().values()) == (
+            pytest.approx(mass, rel=1e-12))
