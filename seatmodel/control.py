@@ -34,18 +34,8 @@ from importlib import resources
 from pathlib import Path
 from typing import Mapping
 
-#: Joint groups: group -> joint names (hinges carry a PID, slides only stiffness/damping).
-JOINT_GROUPS: dict[str, tuple[str, ...]] = {
-    "lumbar": ("l5_ry", "l5_rx"),
-    "spine_compression": ("spine_tz",),
-    "viscera": ("viscera_tz",),
-    "thoracic": ("t12_ry", "t12_rx", "t12_rz"),
-    "lower_neck": ("c7_ry", "c7_rx"),
-    "upper_neck": ("c0_ry", "c0_rx", "c0_rz"),
-    "shoulder": ("shoulder_l_ry", "shoulder_r_ry"),
-    "hip": ("hip_l_ry", "hip_l_rx", "hip_r_ry", "hip_r_rx"),
-    "knee": ("knee_l_ry", "knee_r_ry"),
-}
+from .names import JOINT_GROUPS  # group -> joints (hinges carry a PID, slides only k and c)
+
 SLIDE_GROUPS = ("spine_compression", "viscera")
 
 
@@ -231,31 +221,18 @@ def apply_parameters(base: ModelTuning, values: Mapping[str, float],
     return tuning
 
 
-
 #: The one file of calibrated occupant and seat parameters, shared by every contact model.
 CALIBRATED_FILE = "occupant_seat.json"
-#: Environment variable naming a folder of calibrated parameters that takes precedence.
-CALIBRATED_DIR_ENV = "SEATMODEL_CALIBRATED_DIR"
-
-
-def user_calibrated_dir() -> Path:
-    """Folder that ``seatmodel calibrate --install`` writes and :func:`model_tuning` reads
-    first: ``$SEATMODEL_CALIBRATED_DIR``, else ``calibrated/`` in the user's seatmodel data
-    folder (:func:`seatmodel.fmu.project.user_data_dir`, ``~/.local/share/seatmodel``)."""
-    import os
-
-    from .fmu.project import user_data_dir
-
-    if os.environ.get(CALIBRATED_DIR_ENV):
-        return Path(os.environ[CALIBRATED_DIR_ENV])
-    return user_data_dir() / "calibrated"
 
 
 def calibrated_file(data_dir: str | Path | None = None):
     """The calibrated file :func:`model_tuning` reads: ``data_dir``'s if given, else the
-    user folder's (:func:`user_calibrated_dir`) if it exists, else the package's."""
+    user folder's (:func:`seatmodel.fmu.project.user_calibrated_dir`, written by
+    ``seatmodel calibrate --install``) if it exists, else the package's."""
     if data_dir is not None:
         return Path(data_dir) / CALIBRATED_FILE
+    from .fmu.project import user_calibrated_dir  # noqa: PLC0415
+
     user = user_calibrated_dir() / CALIBRATED_FILE
     if user.is_file():
         return user

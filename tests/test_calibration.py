@@ -214,3 +214,49 @@ def test_calibration_says_which_method_it_uses(tmp_path, caplog):
     record = json.loads(path.read_text())["calibration"]
     assert record["method"]["z"]["method"] == "linear" and record["final_check"]["agrees"]
     assert "method MB_shear z: linear" in json.loads(path.read_text())["source"]
+
+
+def test_evaluate_scores_an_unstable_candidate_and_lets_a_bug_through(monkeypatch):
+    import seatmodel.calibration as cal
+    from seatmodel.errors import SimulationError
+
+    problem = Problem("MB_shear", duration_s=6.0)
+
+    def unstable(*args, **kwargs):
+        raise SimulationError("the model went unstable at t = 0.1000 s")
+
+    monkeypatch.setattr(cal, "_simulator", unstable)
+    r = evaluate(problem, {})
+    assert r["objective"] == 1e3 and "went unstable" in r["error"]
+
+    def bug(*args, **kwargs):
+        raise TypeError("a bug, not a candidate's score")
+
+    monkeypatch.setattr(cal, "_simulator", bug)
+    with pytest.raises(TypeError, match="a bug"):
+        evaluate(problem, {})
+
+
+def test_installed_calibration_goes_to_the_user_folder_and_the_model_reads_it(tmp_path,
+                                                                              monkeypatch):
+    """install_result writes into $SEATMODEL_CALIBRATED_DIR (never the package); the model
+    then reads it before the shipped file (one occupant and seat, occupant_seat.json);
+    without it, the shipped one again."""
+    from seatmodel.fmu.project import user_calibrated_dir
+
+    shipped_dir = resources.files("seatmodel").joinpath("data", "calibrated")
+    shipped = json.loads(shipped_dir.joinpath("occupant_seat.json").read_text())["parameters"]
+    before = {p.name: p.read_bytes() for p in shipped_dir.iterdir() if p.is_file()}
+    assert not any(user_calibrated_dir().iterdir())  # the session's empty folder (conftest)
+    monkeypatch.setenv("SEATMODEL_CALIBRATED_DIR", str(tmp_path / "user"))
+    values = dict(shipped, cushion_pan_k=4.321e4)
+    report = {"problem": {"contact_model": "MB_shear", "posture": "erect",
+                          "backrest_support": "high", "duration_s": 6.0, "fixed": []},
+              "parameters": values, "seed": 1, "maxiter": 1}
+    path = install_result(report)
+    assert path == tmp_path / "user" / "occupant_seat.json"
+    assert {p.name: p.read_bytes() for p in shipped_dir.iterdir() if p.is_file()} == before
+    tuning = model_tuning("erect", "MB_shear", "high")
+    assert tuning.cushion_pan[0] == 4.321e4 and "occupant_seat.json" in tuning.source
+    path.unlink()
+    assert model_tuning("erect", "MB_shear", "high").cushion_pan[0] == shipped["cushion_pan_k"]
