@@ -30,6 +30,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from .config import check_parameter
+
 REF_STATURE_M = 1.741
 
 #: de Leva 1996 Table 4, male: segment -> (length_m_ref, mass_frac, com_frac_from_first_endpoint,
@@ -84,9 +86,7 @@ class Anthropometry:
     stature_m: float = 1.75
 
     def __post_init__(self) -> None:
-        # the contract's ranges (body.mass, body.stature), checked by its one checker
-        from .config import check_parameter
-
+        # the contract's ranges (body.mass, body.stature), by its one checker
         check_parameter("body.mass", self.body_mass_kg)
         check_parameter("body.stature", self.stature_m)
 

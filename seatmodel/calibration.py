@@ -69,6 +69,7 @@ from typing import Mapping, Sequence
 import numpy as np
 
 from .control import ModelTuning, apply_parameters, model_tuning
+from .errors import SimulationError
 from .targets import (VERTICAL_OUTPUTS, FrfPoint, Target, frf_measures,
                       frf_measures_from_curves, load_frf_targets, load_targets,
                       vertical_measures, vertical_measures_from_curves)
@@ -89,6 +90,11 @@ AGREEMENT_BAND_HZ = (0.5, 12.0)
 AGREEMENT_MIN_BIN_SHARE = 0.8
 """Share of the band's bins that must be coherent for the check to count as met."""
 SEGMENTS = ("pelvis", "trunk", "head")
+
+CANDIDATE_ERRORS = (SimulationError, np.linalg.LinAlgError)
+"""The errors a candidate is scored for rather than stopping the search: the model went
+unstable (settling, a run, the at-rest check) or its linearisation is singular. Any other
+exception is a bug and propagates."""
 
 
 @dataclass(frozen=True)
@@ -255,13 +261,13 @@ def _lab(problem: Problem, tuning: ModelTuning, axis: str, sim=None,
          duration_s: float | None = None):
     """A random lab run in ``axis`` (``duration_s``, default the problem's) from the settled
     state of ``sim`` (a new Simulator if None)."""
-    from .excitation import lab_input, random_noise
     from .simulator import run_from_rest
+    from .studies import LabRun
 
     duration = problem.duration_s if duration_s is None else duration_s
-    n = int(round(duration * FS_HZ))
-    t = np.arange(n) / FS_HZ
-    acc = lab_input(random_noise(duration, FS_HZ, rms=problem.rms, seed=problem.seed), axis)
+    # duration * FS_HZ samples, 0 .. duration - 1/FS_HZ: the record of one sample less
+    t, acc = LabRun(problem.contact_model, axis, duration - 1.0 / FS_HZ, problem.rms,
+                    problem.seed).record()
     return run_from_rest(sim if sim is not None else _simulator(problem, tuning), t, acc)
 
 
@@ -281,7 +287,7 @@ def at_rest_acceleration(problem: Problem, tuning: ModelTuning, duration_s: floa
     try:
         r = run_from_rest(sim if sim is not None else _simulator(problem, tuning), t,
                           np.zeros((t.size, 6)))
-    except Exception:  # noqa: BLE001 - unstable
+    except SimulationError:  # unstable
         return math.inf
     return float(max(np.max(np.abs(r[f"{s}.a_{a}"])) for s in SEGMENTS_ALL for a in AXES))
 
@@ -358,7 +364,7 @@ def check_agreement(problem: Problem, tuning: ModelTuning, axis: str,
         sim = _simulator(problem, tuning)
         run = _lab(problem, tuning, axis, sim=sim, duration_s=duration_s)
         model = linearize_simulator(sim)
-    except Exception as exc:  # noqa: BLE001 - the random method will report it per candidate
+    except CANDIDATE_ERRORS as exc:  # the random method will report it per candidate
         return MethodChoice(axis, "random", f"check failed to run: {exc!r}")
     records = tuple(h1_agreement(model, run, outputs, f"seat.a_{axis}",
                                  band=AGREEMENT_BAND_HZ, coherence_min=AGREEMENT_COHERENCE))
@@ -445,7 +451,7 @@ def evaluate(problem: Problem, values: Mapping[str, float],
         if points:
             gains = frf_measures_from_curves(curves, [p for p in points if p.axis in curves])
             gains += frf_measures(runs, [p for p in points if p.axis in runs])
-    except Exception as exc:  # an unstable candidate scores badly, it does not stop the search
+    except CANDIDATE_ERRORS as exc:  # an unstable candidate scores badly, the search goes on
         return {"objective": 1e3, "error": repr(exc), "measures": {}, "distances": {},
                 "methods": used}
     distances = {t.name: t.distance(measures[t.name]) for t in targets if t.name in measures}
@@ -622,14 +628,17 @@ def calibrate(problem: Problem, out_dir: str | Path, *, maxiter: int = 12, popsi
     return report
 
 
-def install_result(report: Mapping, data_dir: str | Path | None = None) -> Path:
+def install_result(report: Mapping, folder: str | Path | None = None) -> Path:
     """Write a calibration result as the calibrated occupant and seat that
-    :func:`seatmodel.control.model_tuning` reads, for every contact model: into ``data_dir``
-    (default :func:`seatmodel.control.user_calibrated_dir`, never the installed package)."""
-    from .control import CALIBRATED_FILE, user_calibrated_dir  # noqa: PLC0415
+    :func:`seatmodel.control.model_tuning` reads, for every contact model
+    (:data:`seatmodel.control.CALIBRATED_FILE`), into ``folder``, by default the user's
+    :func:`seatmodel.fmu.project.user_calibrated_dir` (never into the installed package);
+    returns the file written."""
+    from .control import CALIBRATED_FILE  # noqa: PLC0415
+    from .fmu.project import user_calibrated_dir  # noqa: PLC0415
 
     p = report["problem"]
-    folder = Path(data_dir) if data_dir else user_calibrated_dir()
+    folder = Path(folder) if folder is not None else user_calibrated_dir()
     folder.mkdir(parents=True, exist_ok=True)
     path = folder / CALIBRATED_FILE
     members = [p["contact_model"], *p.get("joint", ())]

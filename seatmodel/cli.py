@@ -69,15 +69,12 @@ def cmd_build_fmu(args) -> int:
 def cmd_simulate(args) -> int:
     import numpy as np
 
-    from seatmodel.excitation import lab_input, random_noise
     from seatmodel.plotting import _new_figure, _save
     from seatmodel.simulator import simulate
+    from seatmodel.studies import LabRun
 
-    fs = 1000.0
-    n = int(round(args.duration * fs)) + 1
-    t = np.arange(n) / fs
-    acc = lab_input(random_noise(args.duration + 1 / fs, fs, rms=args.rms, seed=args.seed)[:n],
-                    args.axis)
+    t, acc = LabRun(args.contact_model, args.axis, args.duration, args.rms,
+                    args.seed).record()
     params = {"posture": args.posture, "backrest_support": args.backrest_support}
     r = simulate(t, acc, args.contact_model, params)
     out = args.out
@@ -110,9 +107,8 @@ def cmd_simulate(args) -> int:
 def cmd_transmissibility(args) -> int:
     from seatmodel.plotting import plot_transmissibility_grid
     from seatmodel.simulator import simulate
-    from seatmodel.studies import AXES, LAB_FS_HZ, transmissibility_set
+    from seatmodel.studies import AXES, LabRun, transmissibility_set
     import numpy as np
-    from seatmodel.excitation import lab_input, random_noise
 
     out = args.out
     out.mkdir(parents=True, exist_ok=True)
@@ -129,10 +125,8 @@ def cmd_transmissibility(args) -> int:
         if args.method == "linear":
             curves = linear_set(linear, ax)
         else:
-            n = int(round(args.duration * LAB_FS_HZ)) + 1
-            t = np.arange(n) / LAB_FS_HZ
-            acc = lab_input(random_noise(args.duration + 1 / LAB_FS_HZ, LAB_FS_HZ,
-                                         rms=args.rms, seed=args.seed)[:n], ax)
+            t, acc = LabRun(args.contact_model, ax, args.duration, args.rms,
+                            args.seed).record()
             r = simulate(t, acc, args.contact_model, params)
             curves = transmissibility_set(r, ax)
         plot_transmissibility_grid({args.contact_model: curves},
@@ -293,7 +287,7 @@ def cmd_sweep(args) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from seatmodel.config import BACKREST_SUPPORTS, CONTACT_MODELS, POSTURES
+    from seatmodel.config import BACKREST_SUPPORTS, CONTACT_MODELS, POSTURES, ModelConfig
     from seatmodel.fmu.project import fmu_search_dirs
 
     search = " then ".join(str(d) for d in fmu_search_dirs())
@@ -301,12 +295,13 @@ def build_parser() -> argparse.ArgumentParser:
         prog="seatmodel", description="Seated-human vibration model: lab tests, contact-model "
         "comparison and rides through the FMUs; results (CSV, PNG, summary.md) go to --out.")
     sub = parser.add_subparsers(dest="command", required=True)
+    d = ModelConfig()  # the contract's default enumeration items
 
     def lab_options(p):
-        p.add_argument("--contact-model", default="MB_shear",
+        p.add_argument("--contact-model", default=d.contact_model,
                        choices=CONTACT_MODELS)
-        p.add_argument("--posture", default="erect", choices=POSTURES)
-        p.add_argument("--backrest-support", default="high", choices=BACKREST_SUPPORTS)
+        p.add_argument("--posture", default=d.posture, choices=POSTURES)
+        p.add_argument("--backrest-support", default=d.backrest_support, choices=BACKREST_SUPPORTS)
         p.add_argument("--rms", type=float, default=0.3, help="input rms (m/s2), default 0.3")
         p.add_argument("--seed", type=int, default=0, help="random signal seed")
 
@@ -328,10 +323,10 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("linearize", help="the settled occupant as a discrete-time linear state "
                        "space (linear_model.npz, linear_model.mat)")
-    p.add_argument("--contact-model", default="MB_shear",
+    p.add_argument("--contact-model", default=d.contact_model,
                    choices=CONTACT_MODELS)
-    p.add_argument("--posture", default="erect", choices=POSTURES)
-    p.add_argument("--backrest-support", default="high", choices=BACKREST_SUPPORTS)
+    p.add_argument("--posture", default=d.posture, choices=POSTURES)
+    p.add_argument("--backrest-support", default=d.backrest_support, choices=BACKREST_SUPPORTS)
     _common(p, duration=False)
     p.set_defaults(func=cmd_linearize)
 
@@ -349,7 +344,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--road-class", default="C", choices=list("ABCDEFGH"))
     p.add_argument("--speed", type=float, default=20.0, help="vehicle speed (m/s)")
     p.add_argument("--seed", type=int, default=0, help="road seed")
-    p.add_argument("--contact-model", default="MB_shear",
+    p.add_argument("--contact-model", default=d.contact_model,
                    choices=CONTACT_MODELS)
     p.add_argument("--workers", type=int, default=None)
     _common(p)
@@ -368,8 +363,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="fitted jointly: one occupant on one seat, the objective their mean "
                         "(default MB_shear FE, whose small-signal linear model agrees with "
                         "the random runs in z, so candidates take seconds)")
-    p.add_argument("--posture", default="erect", choices=POSTURES)
-    p.add_argument("--backrest-support", default="high", choices=BACKREST_SUPPORTS)
+    p.add_argument("--posture", default=d.posture, choices=POSTURES)
+    p.add_argument("--backrest-support", default=d.backrest_support, choices=BACKREST_SUPPORTS)
     p.add_argument("--maxiter", type=int, default=12, help="generations (default 12)")
     p.add_argument("--popsize", type=int, default=6, help="population per parameter (default 6)")
     p.add_argument("--seed", type=int, default=1, help="optimiser seed (same seed, same result)")
@@ -385,16 +380,17 @@ def build_parser() -> argparse.ArgumentParser:
                         "and fit only the seat")
     p.add_argument("--no-resume", action="store_true", help="ignore an existing checkpoint")
     p.add_argument("--install", action="store_true",
-                   help="write the result to the user folder that the model reads first "
-                        "($SEATMODEL_CALIBRATED_DIR or ~/.local/share/seatmodel/calibrated)")
+                   help="write the result where the model reads it first: "
+                        "$SEATMODEL_CALIBRATED_DIR, else $XDG_DATA_HOME/seatmodel/calibrated "
+                        "(~/.local/share/seatmodel/calibrated)")
     _common(p)
     p.set_defaults(func=cmd_calibrate)
 
     p = sub.add_parser("render", help="PNG picture and MJCF file of the occupant on the seat")
     p.add_argument("--contact-models", nargs="+", default=list(CONTACT_MODELS),
                    choices=CONTACT_MODELS)
-    p.add_argument("--posture", default="erect", choices=POSTURES)
-    p.add_argument("--backrest-support", default="high", choices=BACKREST_SUPPORTS)
+    p.add_argument("--posture", default=d.posture, choices=POSTURES)
+    p.add_argument("--backrest-support", default=d.backrest_support, choices=BACKREST_SUPPORTS)
     _common(p, duration=False)
     p.set_defaults(func=cmd_render)
 

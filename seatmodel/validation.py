@@ -27,7 +27,8 @@ from typing import Callable, Mapping, Sequence
 
 import numpy as np
 
-from .analysis import apparent_mass, at_frequency, peak, transmissibility
+from .analysis import apparent_mass, peak, transmissibility
+from .names import CONTACT_MODELS
 from .targets import load_targets, vertical_measures
 
 FS_HZ = 1000.0
@@ -70,12 +71,12 @@ def findings(runs: Callable[[str, str], Mapping]) -> list[dict]:
     vals, holds = {}, True
     for ax in ("x", "y"):
         for seg in ("trunk", "head"):
-            g = {cm: rotation_gain(runs(cm, ax), ax, seg) for cm in ("MB_friction", "MB_shear", "FE")}
+            g = {cm: rotation_gain(runs(cm, ax), ax, seg) for cm in CONTACT_MODELS}
             vals[f"{seg}.r_{ROTATION_OF[ax]} / a_{ax}"] = g
             holds &= g["MB_friction"] < g["MB_shear"] and g["MB_friction"] < g["FE"]
     out.append({"claim": 1, "text": "MB_friction gives lower trunk/head rotations than MB_shear "
                 "and FE (fore-aft, lateral)", "values": vals, "holds": bool(holds)})
-    p = {cm: stht_peak(runs(cm, "z")) for cm in ("MB_friction", "MB_shear", "FE")}
+    p = {cm: stht_peak(runs(cm, "z")) for cm in CONTACT_MODELS}
     out.append({"claim": 2, "text": "FE gives a higher vertical seat-to-head peak than MB_shear",
                 "values": {cm: {"f_hz": v[0], "gain": v[1]} for cm, v in p.items()},
                 "holds": bool(p["FE"][1] > p["MB_shear"][1])})
@@ -108,7 +109,7 @@ def target_table(measures: Mapping[str, float], targets_path=None) -> list[dict]
 
 
 def validate(fmu_path, out_dir, *, duration_s: float = 60.0,
-             models: Sequence[str] = ("MB_friction", "MB_shear", "FE"), workers=None,
+             models: Sequence[str] = CONTACT_MODELS, workers=None,
              progress: bool = True) -> dict:
     """Run every target's condition through the FMU; write the report into ``out_dir``.
 
@@ -138,13 +139,13 @@ def validate(fmu_path, out_dir, *, duration_s: float = 60.0,
                      "pass": meas_hi["vz_apparent_mass_resonance"]
                      < meas["vz_apparent_mass_resonance"], "status": "CONFIRMED (abstract)"})
         curves[cm] = runs[(cm, "z", 0.3)]
-    fnd = findings(lambda cm, ax: runs[(cm, ax, 0.3)]) if set(models) >= {
-        "MB_friction", "MB_shear", "FE"} else []
+    fnd = findings(lambda cm, ax: runs[(cm, ax, 0.3)]) if set(models) >= set(
+        CONTACT_MODELS) else []
     base = {}
     x = runs[(models[0], "z", 0.3)]["seat.a_z"]
     for m in BASELINES:
         r = simulate_lumped(m, np.asarray(x), FS_HZ)
-        f, am, _ = apparent_mass(r["seat.F_z"], r["seat.a_z"], FS_HZ)
+        f, am, _ = apparent_mass(r["seat.F_z"], r["seat.a_z"], FS_HZ, normalise_at=NORMALISE_AT_HZ)
         f2, h, _ = transmissibility(r["seat.a_z"], r["head.a_z"], FS_HZ)
         base[m.name] = {"am": (f, am), "stht": (f2, h)}
     _plots(curves, base, out)
@@ -170,11 +171,9 @@ def validate(fmu_path, out_dir, *, duration_s: float = 60.0,
                      f"values: {json.dumps(fnd_row['values'], default=lambda v: round(float(v), 4))}")
     lines += ["", f"## Lumped baselines ({STATUS})", ""]
     for name, b in base.items():
-        f, am = b["am"]
-        m05 = abs(at_frequency(f, am, NORMALISE_AT_HZ))
-        fa, ga = peak(f, am, (1.0, 12.0))
+        fa, ga = peak(*b["am"], (1.0, 12.0))  # normalised at NORMALISE_AT_HZ
         fh_, gh = peak(*b["stht"], (1.0, 12.0))
-        lines.append(f"- {name}: apparent-mass peak {ga / m05:.2f} at {fa:.2f} Hz; seat-to-head "
+        lines.append(f"- {name}: apparent-mass peak {ga:.2f} at {fa:.2f} Hz; seat-to-head "
                      f"{gh:.2f} at {fh_:.2f} Hz (vertical only: no fore-aft, lateral or rotation)")
     lines += ["", "Figures: `apparent_mass.png`, `seat_to_head.png`, `horizontal.png`."]
     (out / "summary.md").write_text("\n".join(lines) + "\n")
@@ -194,17 +193,15 @@ def _plots(curves: Mapping[str, Mapping], base: Mapping, out: Path) -> None:
         ax.axhspan(*band, color="0.8", alpha=0.4, label=f"target peak {band[0]}-{band[1]}")
         for cm, r in curves.items():
             if kind == "am":
-                f, h, _ = apparent_mass(r["seat.F_z"], r["seat.a_z"], FS_HZ)
+                f, h, _ = apparent_mass(r["seat.F_z"], r["seat.a_z"], FS_HZ, normalise_at=NORMALISE_AT_HZ)
             else:
                 f, h, _ = transmissibility(r["seat.a_z"], r["head.a_z"], FS_HZ)
-            scale = abs(at_frequency(f, h, NORMALISE_AT_HZ)) if kind == "am" else 1.0
             sel = (f >= 0.3) & (f <= 12)
-            ax.plot(f[sel], np.abs(h[sel]) / scale, lw=1.5, label=cm)
+            ax.plot(f[sel], np.abs(h[sel]), lw=1.5, label=cm)
         for name, b in base.items():
-            f, h = b[kind]
-            scale = abs(at_frequency(f, h, NORMALISE_AT_HZ)) if kind == "am" else 1.0
+            f, h = b[kind]  # the apparent mass normalised at NORMALISE_AT_HZ
             sel = (f >= 0.3) & (f <= 12)
-            ax.plot(f[sel], np.abs(h[sel]) / scale, "--", lw=1.0, label=f"{name} (baseline)")
+            ax.plot(f[sel], np.abs(h[sel]), "--", lw=1.0, label=f"{name} (baseline)")
         ax.set_xlabel("frequency (Hz)")
         ax.set_ylabel(ylabel)
         ax.set_xlim(0.3, 12)

@@ -8,19 +8,28 @@ import shutil
 import stat
 from pathlib import Path
 
-import numpy as np
 import pytest
 
-from seatmodel.excitation import lab_input, random_noise
 from seatmodel.simulator import simulate
+from seatmodel.studies import LabRun
 
 FS_HZ = 1000.0
 LAB_DURATION_S = 60.0
 
-# the tests hold the shipped calibration: a user's installed one (seatmodel calibrate
-# --install) must not change what they measure, here or in the processes they start
-os.environ["SEATMODEL_CALIBRATED_DIR"] = str(Path(__file__).resolve().parent
-                                             / "reference" / "no_user_calibration")
+def pytest_configure(config):
+    """A user's ``seatmodel calibrate --install`` must not change the tests' model: the user
+    calibrated-parameter folder is an empty temporary one for the session (subprocesses, such
+    as build_fmu.py, inherit it)."""
+    import tempfile
+
+    config._seatmodel_calibrated = tempfile.TemporaryDirectory(prefix="seatmodel-calibrated-")
+    os.environ["SEATMODEL_CALIBRATED_DIR"] = config._seatmodel_calibrated.name
+
+
+def pytest_unconfigure(config):
+    folder = getattr(config, "_seatmodel_calibrated", None)
+    if folder is not None:
+        folder.cleanup()
 
 
 class LabRuns:
@@ -33,8 +42,8 @@ class LabRuns:
                  duration: float = LAB_DURATION_S, **parameters):
         key = (contact_model, axis, rms, seed, duration, tuple(sorted(parameters.items())))
         if key not in self._cache:
-            t = np.arange(int(round(duration * FS_HZ))) / FS_HZ
-            acc = lab_input(random_noise(duration, FS_HZ, rms=rms, seed=seed), axis)
+            # duration * FS_HZ samples (0 .. duration - 1/FS_HZ), as calibration's runs
+            t, acc = LabRun(contact_model, axis, duration - 1.0 / FS_HZ, rms, seed).record()
             self._cache[key] = simulate(t, acc, contact_model, parameters or None)
         return self._cache[key]
 

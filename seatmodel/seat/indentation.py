@@ -32,6 +32,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..names import FOAM_FRAME, RESTRAINT_POINTS
 from .foam import FoamParams, add_foam_backrest
 
 #: Settling time (s) of each load step of the test.
@@ -86,7 +87,7 @@ def indentation_scene(shapes, foam: FoamParams, *, timestep_s: float = 0.001) ->
     ET.SubElement(opt, "flag", warmstart="enable")
     ET.SubElement(root, "size", memory="20M")
     world = ET.SubElement(root, "worldbody")
-    frame = ET.SubElement(world, "body", name="foam_frame",
+    frame = ET.SubElement(world, "body", name=FOAM_FRAME,
                           pos=_fmt(up * (foam.height_m / 2) - normal * foam.thickness_m),
                           quat=_fmt(_quat(r_back)))
     add_foam_backrest(frame, foam, contype=2, conaffinity=2, solref=FOAM_SOLREF)
@@ -208,7 +209,8 @@ def indentation_test(posture: str, support: str, preload_n: float,
 TABLE_FILE = "seat_indentation.json"
 #: Pan restraint points and the share of the pan's load each carries (the cushion plates'
 #: shares: both buttock plates on the pelvis point, one thigh plate on each thigh point).
-PAN_SHEAR_SHARES = (("thigh_l", 0.225), ("thigh_r", 0.225), ("pelvis", 0.55))
+PAN_SHEAR_SHARES = tuple(zip((point for point, part in RESTRAINT_POINTS if part == "pan"),
+                             (0.225, 0.225, 0.55)))
 
 
 def _key(posture: str, support: str) -> str:
