@@ -70,7 +70,7 @@ import numpy as np
 
 from .control import ModelTuning, apply_parameters, model_tuning
 from .errors import SimulationError
-from .targets import (VERTICAL_OUTPUTS, FrfPoint, Target, frf_measures,
+from .targets import (VERTICAL_OUTPUTS, FrfPoint, frf_measures,
                       frf_measures_from_curves, load_frf_targets, load_targets,
                       vertical_measures, vertical_measures_from_curves)
 

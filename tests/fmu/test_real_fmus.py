@@ -17,8 +17,8 @@ import numpy as np
 import pytest
 from fmpy.fmi1 import FMICallException
 
-from .conftest import REPO, Logged, clean_env
-from .fmu_runs import H, Run, input_value, run_together
+from .conftest import Logged, clean_env
+from .fmu_runs import H, Run, run_together
 
 pytestmark = pytest.mark.integration
 
