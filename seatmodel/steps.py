@@ -8,8 +8,8 @@ of :data:`REMAINDER_MIN` of a step or less is not stepped (the clock is set to t
 span instead).
 
 The FMU's C runtime uses the same rule (``whole_steps`` in
-``fmu_src/seated_human/seated_human.c``); ``tests/fmu/test_native_fmu.py`` holds the two
-equal on awkward spans.
+``fmu_src/seated_human/seated_human.c``), with these constants written into its generated
+``config.h``; ``tests/fmu/test_native_fmu.py`` holds the two equal on awkward spans.
 """
 
 from __future__ import annotations

@@ -1138,15 +1138,14 @@ static int state_ok(const SmModel *sm)
 
 /* seatmodel.steps: the one rule that splits a span into whole steps and a remainder.
  * n = rint(span / step) (ties to even, as Python's round) when |span - n step| is within
- * STEP_TOLERANCE of a step (*whole = 1), else floor(span / step) (*whole = 0); a remainder of
- * at most REMAINDER_MIN of a step is not stepped. span / step < 1e15 (the caller checks). */
-#define STEP_TOLERANCE 1e-9
-#define REMAINDER_MIN 1e-6
+ * SM_STEP_TOLERANCE of a step (*whole = 1), else floor(span / step) (*whole = 0); a remainder
+ * of at most SM_REMAINDER_MIN of a step is not stepped. Both constants come from
+ * seatmodel.steps through config.h. span / step < 1e15 (the caller checks). */
 
 static long long whole_steps(double span, double step, int *whole)
 {
     const long long n = (long long)rint(span / step); /* long is 32 bits on win64 */
-    const int w = fabs(span - (double)n * step) <= STEP_TOLERANCE * step;
+    const int w = fabs(span - (double)n * step) <= SM_STEP_TOLERANCE * step;
     if (whole) *whole = w;
     return w ? n : (long long)floor(span / step);
 }
@@ -1171,7 +1170,7 @@ static int step_body(void *arg, char *err, size_t n_err)
     const long long n_full = whole_steps(dt, h, NULL); /* then the remainder */
     for (long long k = 0; k < n_full; ++k) physics_step(sm);
     const double rest = target - d->time;
-    if (rest > REMAINDER_MIN * h) {
+    if (rest > SM_REMAINDER_MIN * h) {
         m->opt.timestep = rest;
         physics_step(sm);
         m->opt.timestep = h;

@@ -105,6 +105,7 @@ def _config_text() -> str:
     from seatmodel.interface import ENUMERATIONS, SEATED_HUMAN_VARIABLES
     from seatmodel.simulator import (BASE_JOINT, OCCUPANT_JOINT, SENSOR_LIMIT, SETPOINT_PREFIXES,
                                      SETTLE_S)
+    from seatmodel.steps import REMAINDER_MIN, STEP_TOLERANCE
 
     table = SEATED_HUMAN_VARIABLES
     enums = list(ENUMERATIONS)
@@ -150,6 +151,8 @@ def _config_text() -> str:
         "",
         f"#define SM_SETTLE_S {_c_double(SETTLE_S)} /* s, simulated settling before t = 0 */",
         f"#define SM_SENSOR_LIMIT {_c_double(SENSOR_LIMIT)} /* instability threshold */",
+        f"#define SM_STEP_TOLERANCE {_c_double(STEP_TOLERANCE)} /* seatmodel.steps, of a step */",
+        f"#define SM_REMAINDER_MIN {_c_double(REMAINDER_MIN)} /* seatmodel.steps, of a step */",
         f"#define SM_TIME_RTOL {_c_double(slave_base.TIME_RTOL)} /* communication point check */",
         f"#define SM_TIME_ATOL {_c_double(slave_base.TIME_ATOL)} /* s */",
         f"#define SM_STATE_MAGIC {_c_str(magic)} /* first 8 bytes of a serialized state */",
