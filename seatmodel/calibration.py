@@ -628,6 +628,12 @@ def calibrate(problem: Problem, out_dir: str | Path, *, maxiter: int = 12, popsi
     return report
 
 
+def fitted_on(contact_models) -> str:
+    """"on FE" for one contact model, "jointly over MB_shear, FE" for several."""
+    names = ", ".join(contact_models)
+    return f"jointly over {names}" if len(contact_models) > 1 else f"on {names}"
+
+
 def install_result(report: Mapping, folder: str | Path | None = None) -> Path:
     """Write a calibration result as the calibrated occupant and seat that
     :func:`seatmodel.control.model_tuning` reads, for every contact model
@@ -649,7 +655,7 @@ def install_result(report: Mapping, folder: str | Path | None = None) -> Path:
                     for cm, by in method.items()) or "z: random"
     data = {"parameters": report["parameters"],
             "source": f"calibrated with seatmodel calibrate (seed {report['seed']}, "
-                      f"{report['maxiter']} generations) jointly over {', '.join(members)} "
+                      f"{report['maxiter']} generations) {fitted_on(members)} "
                       f"at {p['posture']} / backrest {p['backrest_support']}, measures at the "
                       f"bins of {p['duration_s']:g} s vertical runs, method {how}"
                       + (f"; held, not fitted: {', '.join(n for n, _ in p['fixed'])}"

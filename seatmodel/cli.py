@@ -198,7 +198,7 @@ def cmd_validate(args) -> int:
 
 
 def cmd_calibrate(args) -> int:
-    from seatmodel.calibration import (Problem, calibrate, install_result,
+    from seatmodel.calibration import (Problem, calibrate, fitted_on, install_result,
                                        shipped_body_parameters)
     from seatmodel.plotting import _new_figure, _save
 
@@ -221,7 +221,7 @@ def cmd_calibrate(args) -> int:
     ax.set_ylabel("objective")
     ax.legend()
     _save(fig, out / "objective.png")
-    lines = [f"# Calibration: one occupant on one seat, jointly over {', '.join(args.contact_models)}"
+    lines = [f"# Calibration: one occupant on one seat, {fitted_on(args.contact_models)}"
              f" ({args.posture}, backrest {args.backrest_support})", "",
              f"objective {report['objective']:.4g} after {len(report['history'])} "
              f"generations, wall time {report['wall_s']:.0f} s", "",
@@ -358,11 +358,11 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("calibrate", help="fit compliance (and, with FRF targets, postural) "
                        "parameters to the human response targets")
-    p.add_argument("--contact-models", nargs="+", default=["MB_shear", "FE"],
+    p.add_argument("--contact-models", nargs="+", default=["FE"],
                    choices=CONTACT_MODELS,
                    help="fitted jointly: one occupant on one seat, the objective their mean "
-                        "(default MB_shear FE, whose small-signal linear model agrees with "
-                        "the random runs in z, so candidates take seconds)")
+                        "(default FE, the seat's physical model; MB_shear's restraints are "
+                        "identified from it afterwards by python -m seatmodel.reduction)")
     p.add_argument("--posture", default=d.posture, choices=POSTURES)
     p.add_argument("--backrest-support", default=d.backrest_support, choices=BACKREST_SUPPORTS)
     p.add_argument("--maxiter", type=int, default=12, help="generations (default 12)")

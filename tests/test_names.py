@@ -159,8 +159,8 @@ def test_every_enumeration_the_cli_accepts_is_the_tables():
         if option in defaults:
             assert action.default == defaults[option], (command, option)
         elif option == "--contact-models":
-            # calibrate fits MB_shear and FE jointly by default (one occupant on one seat)
-            expected = ("MB_shear", "FE") if command == "calibrate" else names.CONTACT_MODELS
+            # calibrate fits on FE by default; MB_shear is identified from it
+            expected = ("FE",) if command == "calibrate" else names.CONTACT_MODELS
             assert sorted(action.default) == sorted(expected), command
     assert seen == set(items)
     # the contract's defaults: MB_shear, erect, high
