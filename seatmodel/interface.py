@@ -160,10 +160,10 @@ PARAMETERS: tuple[Variable, ...] = (
              variability="fixed", start=1.2, min=0.0, max=3.0),
     Variable("restraint.stiffness", "parameter", "N/m",
              "stiffness of each in-plane axis of the MB_shear point restraints",
-             variability="fixed", start=12460.0, min=0.0, max=200000.0),
+             variability="fixed", start=13540.0, min=0.0, max=200000.0),
     Variable("restraint.damping", "parameter", "N.s/m",
              "damping of each in-plane axis of the MB_shear point restraints",
-             variability="fixed", start=247.7, min=0.0, max=20000.0),
+             variability="fixed", start=277.6, min=0.0, max=20000.0),
     Variable("solver.dt", "parameter", "s", "internal MuJoCo time step",
              variability="fixed", start=0.001, min=0.0001, max=0.002),
 )
