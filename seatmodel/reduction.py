@@ -8,8 +8,9 @@ to ``FE``'s, with the same occupant and the same seat.
 
 - Reference: ``FE`` driven by the reference experiments' signal (random 0.1-12 Hz,
   0.3 m/s2 rms, 60 s) in x and in y, H1 estimates (:func:`seatmodel.analysis.transmissibility`)
-  of the fitted outputs. ``FE``'s contacts change state at this amplitude in lateral
-  excitation, so its small-signal linear model is not the reference.
+  of the fitted outputs: what a measurement of the foam seat would give, with no
+  small-signal assumption (at earlier calibrations ``FE``'s back contacts changed state at
+  this amplitude in lateral excitation).
 - Candidate: ``MB_shear``'s linear model (:func:`seatmodel.linearize`), which agrees with its
   random-input estimate (``tests/test_linear.py``), evaluated at the same frequencies.
 - Outputs: pelvis, trunk and head translation in the excitation axis and rotation about the
@@ -76,17 +77,13 @@ def fe_reference(parameters: Mapping[str, object] | None = None, *,
                  seed: int = 0) -> Reference:
     """Run ``FE`` in x and y on the reference signal; H1 transmissibility per fitted output."""
     from .analysis import transmissibility
-    from .excitation import lab_input, random_noise
     from .simulator import simulate
-    from .studies import LAB_FS_HZ
+    from .studies import LAB_FS_HZ, LabRun
 
     params = {k: v for k, v in dict(parameters or {}).items() if k != "contact_model"}
     by_axis = {}
     for axis, outputs in FIT_OUTPUTS.items():
-        n = int(round(duration_s * LAB_FS_HZ))
-        t = np.arange(n + 1) / LAB_FS_HZ
-        acc = lab_input(random_noise(duration_s + 1.0 / LAB_FS_HZ, LAB_FS_HZ, rms=rms,
-                                     seed=seed)[: n + 1], axis)
+        t, acc = LabRun("FE", axis, duration_s, rms, seed).record()
         res = simulate(t, acc, "FE", params)
         x = res[f"seat.a_{axis}"]
         h, coh = {}, {}
@@ -101,30 +98,28 @@ def _band(f: np.ndarray) -> np.ndarray:
     return (f >= FIT_BAND_HZ[0]) & (f <= FIT_BAND_HZ[1])
 
 
-def relative_errors(reference: Reference, model) -> dict[str, float]:
-    """Mean relative difference of ``|H|`` of the linear ``model`` against ``reference`` per
-    ``"<axis>:<output>"`` over the band, on bins of sufficient coherence."""
-    out = {}
+def _magnitudes(reference: Reference, model):
+    """Per fitted output: ``"<axis>:<output>"``, ``|H|`` of the linear ``model`` and of
+    ``reference`` on the band's bins of sufficient coherence."""
     for axis, (f, h, coh) in reference.by_axis.items():
         band = _band(f)
         for name, h_ref in h.items():
             use = band & (coh[name] > MIN_COHERENCE)
             h_mod = model.transmissibility(f[use], name, f"seat.a_{axis}")
-            out[f"{axis}:{name}"] = float(np.mean(np.abs(np.abs(h_mod) - np.abs(h_ref[use]))
-                                                  / np.abs(h_ref[use])))
-    return out
+            yield f"{axis}:{name}", np.abs(h_mod), np.abs(h_ref[use])
+
+
+def relative_errors(reference: Reference, model) -> dict[str, float]:
+    """Mean relative difference of ``|H|`` of the linear ``model`` against ``reference`` per
+    ``"<axis>:<output>"`` over the band, on bins of sufficient coherence."""
+    return {key: float(np.mean(np.abs(m - r) / r))
+            for key, m, r in _magnitudes(reference, model)}
 
 
 def misfit(reference: Reference, model) -> float:
     """Mean over outputs of the mean squared log ratio of ``|H|`` (model / reference)."""
-    terms = []
-    for axis, (f, h, coh) in reference.by_axis.items():
-        band = _band(f)
-        for name, h_ref in h.items():
-            use = band & (coh[name] > MIN_COHERENCE)
-            h_mod = model.transmissibility(f[use], name, f"seat.a_{axis}")
-            terms.append(float(np.mean(np.log(np.abs(h_mod) / np.abs(h_ref[use])) ** 2)))
-    return float(np.mean(terms))
+    return float(np.mean([np.mean(np.log(m / r) ** 2)
+                          for _, m, r in _magnitudes(reference, model)]))
 
 
 def fit_restraints(reference: Reference, parameters: Mapping[str, object] | None = None, *,
