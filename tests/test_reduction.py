@@ -56,7 +56,12 @@ def test_contract_defaults_are_the_identified_restraints():
 
 @pytest.mark.slow
 def test_the_record_is_what_the_identification_measures():
-    """The shipped record's errors at the identified restraints, measured again."""
+    """The shipped record's errors at the identified restraints, measured again.
+
+    To 1e-5: FE's fore-aft runs behind the record round differently on another x86-64 CPU.
+    The record was written on an Intel Xeon; on an AMD EPYC, with the same MuJoCo, numpy and
+    scipy, they come out up to 1.0e-6 apart (x:pelvis.alpha_y, 2026-12-17). Any change
+    to the identification itself moves them by far more."""
     from seatmodel.linear import linearize
     from seatmodel.reduction import fe_reference
 
@@ -66,8 +71,8 @@ def test_the_record_is_what_the_identification_measures():
                                    "restraint.damping": record["restraint.damping"]})
     again = relative_errors(ref, model)
     for name, value in record["mean_relative_difference_after"].items():
-        assert again[name] == pytest.approx(value, rel=1e-6, abs=1e-9), name
-    assert misfit(ref, model) == pytest.approx(record["misfit"], rel=1e-6)
+        assert again[name] == pytest.approx(value, rel=1e-5, abs=1e-9), name
+    assert misfit(ref, model) == pytest.approx(record["misfit"], rel=1e-5)
     k0, c0 = record["start"]
     start = linearize("MB_shear", {"restraint.stiffness": k0, "restraint.damping": c0})
     assert misfit(ref, start) == pytest.approx(record["misfit_start"], rel=1e-6)

@@ -412,10 +412,13 @@ def test_ride_sweep_rows_are_the_iso2631_values_of_run_ride(project_fmus, tmp_pa
                        RideCase(road_class=row["road.class"], speed_m_s=15.0, duration_s=6.0))
         table = {(r.position, r.signal): r for r in ride_comfort(run).rows
                  if r.quantity == "axis"}
+        # to 1e-12, not to the bit: Dask's nanny starts workers with one OpenBLAS thread, and
+        # one thread rounds the ride's numpy linear algebra differently from two (run_ride with
+        # OPENBLAS_NUM_THREADS=1 gives the worker's value to the bit; 2.8e-13 apart, class B)
         for position, signal_name in (("seat", "seat.a_z"), ("head", "head.a_z")):
             ref = table[(position, signal_name)]
-            assert float(row[f"{signal_name}.a_w"]) == ref.a_w
-            assert float(row[f"{signal_name}.vdv"]) == ref.vdv
+            assert float(row[f"{signal_name}.a_w"]) == pytest.approx(ref.a_w, rel=1e-12)
+            assert float(row[f"{signal_name}.vdv"]) == pytest.approx(ref.vdv, rel=1e-12)
     # road class D is rougher than B (ISO 8608: 4x the amplitude)
     assert float(rows[1]["seat.a_z.a_w"]) > 2 * float(rows[0]["seat.a_z.a_w"])
     assert all(math.isfinite(float(r["head.a_z.vdv"])) for r in rows)
