@@ -118,8 +118,6 @@ def _run(cm: str, repeat: int, cache: Path) -> int:
           "(target < 0.1)")
     print(f"  ratio linear / simulate, warm / warm   {t_lin_warm / t_sim_warm:8.4f}   "
           "(target < 0.1)")
-    print(f"  floor of cold / cold from settling alone, settling / (settling + warm simulate) "
-          f"{t_settle / (t_settle + t_sim_warm):8.4f}")
     print(f"  ratio against the 3-axis random method (3 warm runs) "
           f"{t_lin_warm / (3 * t_sim_warm):8.4f}")
     return 0
