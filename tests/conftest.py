@@ -42,10 +42,16 @@ class LabRuns:
                  duration: float = LAB_DURATION_S, **parameters):
         key = (contact_model, axis, rms, seed, duration, tuple(sorted(parameters.items())))
         if key not in self._cache:
-            # duration * FS_HZ samples (0 .. duration - 1/FS_HZ), as calibration's runs
-            t, acc = LabRun(contact_model, axis, duration - 1.0 / FS_HZ, rms, seed).record()
+            t, acc = self.record(contact_model, axis, rms, seed, duration)
             self._cache[key] = simulate(t, acc, contact_model, parameters or None)
         return self._cache[key]
+
+    @staticmethod
+    def record(contact_model: str, axis: str, rms: float = 0.3, seed: int = 0,
+               duration: float = LAB_DURATION_S):
+        """The input record (time s, seat accelerations) of that run: duration * FS_HZ
+        samples (0 .. duration - 1/FS_HZ), as calibration's runs."""
+        return LabRun(contact_model, axis, duration - 1.0 / FS_HZ, rms, seed).record()
 
 
 @pytest.fixture(scope="session")

@@ -231,11 +231,9 @@ def test_mb_shear_fore_aft_miss_is_even_order_distortion(linear_models, lab_runs
     """The strict xfail above is the nonlinear model, not the linearisation: of the runs with
     +u and -u, the odd part (y(+u) - y(-u)) / 2 drops every even-order term of the response,
     and it agrees as the small-signal cases do (head 1.02 % against 5.05 % for +u alone)."""
-    from seatmodel.studies import LabRun
-
     lm = linear_models("MB_shear")
     plus = lab_runs("MB_shear", "x", rms=0.3, seed=0)
-    t, acc = LabRun("MB_shear", "x", 60.0 - 1e-3, 0.3, 0).record()
+    t, acc = lab_runs.record("MB_shear", "x", rms=0.3, seed=0)
     minus = simulate(t, -acc, "MB_shear")
     names = [f"{s}.a_x" for s in SEGMENTS]
     odd = {n: (np.asarray(plus[n]) - np.asarray(minus[n])) / 2 for n in names + ["seat.a_x"]}
