@@ -182,10 +182,11 @@ def test_small_input_gives_the_same_sequence_as_simulate(linear_models):
 
 def test_linearize_from_the_settled_state_cache_is_the_same_model(tmp_path, monkeypatch):
     monkeypatch.setenv("SEATMODEL_SETTLED_CACHE", str(tmp_path))
-    settled = linearize("MB_shear", settled_cache=False)
-    cold = linearize("MB_shear")  # settles and stores
-    assert len(list(tmp_path.glob("*.settled"))) == 1
-    warm = linearize("MB_shear")  # loads
+    heavier = {"body.mass": 80.0}  # the default occupant's settled state ships instead
+    settled = linearize("MB_shear", heavier, settled_cache=False)
+    cold = linearize("MB_shear", heavier)  # settles and stores
+    assert len(list(tmp_path.glob("*.state"))) == 1
+    warm = linearize("MB_shear", heavier)  # loads
     for lm in (cold, warm):
         for key in ("A", "B", "C", "D", "y_eq"):
             assert np.array_equal(getattr(lm, key), getattr(settled, key)), key

@@ -38,10 +38,9 @@ def test_advance_by_an_awkward_span_ends_exactly_at_its_time():
     np.testing.assert_array_equal(a.outputs(), b.outputs())
 
 
-def test_simulate_of_a_nearly_whole_step_takes_the_rollout_path_like_advance():
-    """A record step 1e-12 off the physics step is whole steps for simulate (one rollout) and
-    for advance alike: the same outputs (to 1e-9 of each output's range, the cross-check's
-    tolerance: the rollout's vectorised output arithmetic is not the row one bit for bit)."""
+def test_simulate_of_a_nearly_whole_step_equals_advance_bit_for_bit():
+    """A record step 1e-12 off the physics step is whole steps for simulate and for advance
+    alike (one core, one rule): the same outputs to the bit."""
     dt = 1e-3 * (1 + 1e-12)
     t = np.arange(51) * dt
     acc = np.zeros((t.size, 6))
@@ -49,11 +48,10 @@ def test_simulate_of_a_nearly_whole_step_takes_the_rollout_path_like_advance():
     got = simulate(t, acc, "MB_shear")
     sim = Simulator({"contact_model": "MB_shear"})
     rows = [sim.outputs()]
+    step = float(np.diff(t).mean())  # simulate's communication step
     for k in range(1, t.size):
-        sim.advance(acc[k - 1], t[k] - t[k - 1])
+        sim.advance(acc[k - 1], step)
         rows.append(sim.outputs())
     want = np.array(rows)
-    got = np.column_stack([got[n] for n in OUTPUT_NAMES])
-    scale = np.maximum(1.0, np.ptp(want, axis=0))
-    assert np.max(np.abs(got - want) / scale) < 1e-9
+    assert np.column_stack([got[n] for n in OUTPUT_NAMES]).tobytes() == want.tobytes()
     assert np.ptp(want[:, OUTPUT_NAMES.index("head.a_z")]) > 0.0

@@ -47,6 +47,18 @@ SmModel *sm_model_new(const char *resources, const double *params, const SmLog *
 SmModel *sm_model_from_state(const char *resources, const double *params, const void *state,
                              size_t size, const SmLog *log, char *err, size_t n_err, int *code);
 
+/* The seatmodel API's way in (fmu_src/seated_human/core_api.c): the occupant compiled from
+ * the MJCF text `xml` with the output program `out_text` (a <base>.out), named `name` in
+ * messages; settled here, or the settled block taken from `state` (a model state written
+ * by sm_model_get_state of the same text) when not NULL. */
+SmModel *sm_model_from_text(const char *name, const char *xml, const char *out_text,
+                            const void *state, size_t size, const SmLog *log, char *err,
+                            size_t n_err, int *code);
+
+/* The MJCF text sm_model_new would compile for `params` (malloc'd; NULL and err on failure):
+ * the settled-state cache of the Python API keys on it. */
+char *sm_model_text(const char *resources, const double *params, char *err, size_t n_err);
+
 void sm_model_free(SmModel *sm);
 
 /* The parameters the model was compiled for (SM_N_PARAMETERS values). */

@@ -228,6 +228,14 @@ static int keyed_count(Lines *t, const char *key, long max, long *n, char *err, 
     return 1;
 }
 
+static char *dup_text(const char *s)
+{
+    const size_t n = strlen(s) + 1;
+    char *d = malloc(n);
+    if (d) memcpy(d, s, n);
+    return d;
+}
+
 /* ==================================================================== index.txt */
 /* <base> of the model for the enumeration parameters (a name of [A-Za-z0-9_] only). */
 static int find_base(const char *dir, const double *par, char *base, size_t n_base, char *err,
@@ -735,6 +743,8 @@ struct SmModel {
     double bias[N_DRIVE]; /* drive-control bias: the occupant's static load on the base */
     int qa, va, qo, vo;   /* qpos / qvel addresses of the seat base and occupant free joints */
     OutProgram out;
+    int from_text; /* compiled from a given text (sm_model_from_text): settled here or
+                      from a state, never from a .settled file */
 };
 
 void sm_model_free(SmModel *sm)
@@ -1030,7 +1040,7 @@ static int build_body(void *arg, char *err, size_t n_err)
         settled_from(sm, a->state + dyn);
         snprintf(sm->origin, sizeof sm->origin, "%s.xml, settled state from the FMU state",
                  sm->base);
-    } else if (default_continuous(sm->params)) {
+    } else if (!sm->from_text && default_continuous(sm->params)) {
         if (!load_settled_file(sm, err, n_err)) return SM_FAILED;
         snprintf(sm->origin, sizeof sm->origin, "%s.xml, settled state from %s.settled",
                  sm->base, sm->base);
@@ -1038,12 +1048,30 @@ static int build_body(void *arg, char *err, size_t n_err)
         if (!settle(sm, err, n_err)) return SM_FAILED;
         char num[32];
         sm_fmt(num, sizeof num, "%g", SM_SETTLE_S + 2.0);
-        snprintf(sm->origin, sizeof sm->origin, "%s.xml, settled here (%s s simulated: "
-                 "non-default continuous parameters)", sm->base, num);
+        snprintf(sm->origin, sizeof sm->origin, "%s.xml, settled here (%s s simulated: %s)",
+                 sm->base, num, sm->from_text ? "a given model text"
+                                              : "non-default continuous parameters");
     }
     program_bind_sd0(&sm->out, sm->sd0);
     reset_body(sm);
     return SM_OK;
+}
+
+/* The build once the texts are in sm (xml, out_text): compile, settle or restore. */
+static SmModel *finish(SmModel *sm, int texts_ok, const char *state, size_t state_size,
+                       const SmLog *log, char *err, size_t n_err, int *code)
+{
+    if (texts_ok) {
+        BuildArgs a = {sm, state, state_size};
+        *code = run_guarded(log, build_body, &a, err, n_err);
+    }
+    if (*code != SM_OK) {
+        sm_model_free(sm); /* also what an interrupted build left (VFS, model, data) */
+        return NULL;
+    }
+    free(sm->out_text);
+    sm->out_text = NULL;
+    return sm;
 }
 
 static SmModel *build(const char *resources, const double *params, const char *state,
@@ -1057,17 +1085,55 @@ static SmModel *build(const char *resources, const double *params, const char *s
     }
     memcpy(sm->params, params, sizeof sm->params);
     snprintf(sm->dir, sizeof sm->dir, "%s/models", resources);
-    if (load_texts(sm, err, n_err)) {
-        BuildArgs a = {sm, state, state_size};
-        *code = run_guarded(log, build_body, &a, err, n_err);
-    }
-    if (*code != SM_OK) {
-        sm_model_free(sm); /* also what an interrupted build left (VFS, model, data) */
+    return finish(sm, load_texts(sm, err, n_err), state, state_size, log, err, n_err, code);
+}
+
+char *sm_model_text(const char *resources, const double *params, char *err, size_t n_err)
+{
+    SmModel *sm = calloc(1, sizeof *sm);
+    if (!sm) {
+        snprintf(err, n_err, "out of memory");
         return NULL;
     }
-    free(sm->out_text);
-    sm->out_text = NULL;
-    return sm;
+    memcpy(sm->params, params, sizeof sm->params);
+    snprintf(sm->dir, sizeof sm->dir, "%s/models", resources);
+    char *xml = NULL;
+    if (load_texts(sm, err, n_err)) {
+        xml = sm->xml;
+        sm->xml = NULL;
+    }
+    sm_model_free(sm);
+    return xml;
+}
+
+SmModel *sm_model_from_text(const char *name, const char *xml, const char *out_text,
+                            const void *state, size_t state_size, const SmLog *log, char *err,
+                            size_t n_err, int *code)
+{
+    *code = SM_FAILED;
+    if (state && state_size < 3 * sizeof(int64_t)) {
+        snprintf(err, n_err, "the model state is truncated");
+        return NULL;
+    }
+    size_t k = strspn(name, "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789_");
+    if (k == 0 || name[k] != 0 || k >= sizeof(((SmModel *)0)->base)) {
+        snprintf(err, n_err, "invalid model name (letters, digits and _ only)");
+        return NULL;
+    }
+    SmModel *sm = calloc(1, sizeof *sm);
+    if (!sm) {
+        snprintf(err, n_err, "out of memory");
+        return NULL;
+    }
+    sm->from_text = 1;
+    for (int i = 0; i < SM_N_PARAMETERS; ++i) sm->params[i] = NAN; /* none: not from the table */
+    snprintf(sm->dir, sizeof sm->dir, ".");
+    snprintf(sm->base, sizeof sm->base, "%s", name);
+    sm->xml = dup_text(xml);
+    sm->out_text = dup_text(out_text);
+    int ok = sm->xml && sm->out_text;
+    if (!ok) snprintf(err, n_err, "out of memory");
+    return finish(sm, ok, state, state_size, log, err, n_err, code);
 }
 
 SmModel *sm_model_new(const char *resources, const double *params, const SmLog *log,

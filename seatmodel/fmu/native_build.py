@@ -54,7 +54,7 @@ from seatmodel.paths import cache_dir  # the user's cache (build downloads), imp
 from seatmodel.paths import fmu_src_dir  # the installed package's or the checkout's
 
 __all__ = ["FMI_GLUES", "MODEL_IDENTIFIER", "PLATFORMS", "check_win64_binary",
-           "compile_platforms", "compile_seated_human", "compile_seated_human_win64",
+           "compile_core", "compile_platforms", "compile_seated_human", "compile_seated_human_win64",
            "export_re", "fmu_src_dir", "mingw_missing", "win64_mujoco", "write_config_header"]
 
 MODEL_IDENTIFIER = "SeatedHuman"
@@ -62,8 +62,11 @@ C_FLAGS = ("-O2", "-fPIC", "-shared", "-fvisibility=hidden", "-ffp-contract=off"
            "-std=gnu11", "-Wall", "-Wextra")
 """Compiler flags. ``-ffp-contract=off``: no fused multiply-add, so that every product and
 sum is rounded as in the Python runtime (bit-identical numbers)."""
-HOST_ONLY = ("c_host.c", "c_host3.c")
-"""Sources of ``fmu_src/seated_human`` that are not part of the library (test hosts)."""
+HOST_ONLY = ("c_host.c", "c_host3.c", "core_api.c")
+"""Sources of ``fmu_src/seated_human`` that are not part of the FMU library (test hosts; the
+Python API's entry points)."""
+CORE_SOURCES = ("seated_human.c", "platform.c", "core_api.c")
+"""The sources of the core library the Python API runs (:func:`compile_core`)."""
 FMI_GLUES = {"2.0": "fmi2_glue.c", "3.0": "fmi3_glue.c"}
 """The glue source of each FMI version; a library has exactly one of them."""
 
@@ -391,6 +394,40 @@ def compile_seated_human(build_dir: Path, *, cc: str = "gcc",
         shutil.copy2(libmujoco, copied)
     check_binary(so, copied, fmi_version)
     return [so, copied]
+
+
+def core_sources_digest() -> str:
+    """sha256 over what the core library is made of: its sources and headers, the generated
+    config.h, the compiler flags and the libmujoco it links (by file name)."""
+    src = fmu_src_dir() / "seated_human"
+    h = hashlib.sha256()
+    for p in sorted([*(src / n for n in CORE_SOURCES), *src.glob("*.h")]):
+        h.update(p.name.encode() + b"\0" + p.read_bytes() + b"\0")
+    h.update(_config_text().encode())
+    h.update(" ".join(C_FLAGS).encode())
+    h.update(_mujoco_paths()[0].name.encode())
+    return h.hexdigest()
+
+
+def compile_core(so: Path, *, cc: str = "gcc") -> Path:
+    """Compile the core library of the Python API (:data:`CORE_SOURCES`: the FMU's model
+    without FMI glue) into ``so``, linked to the installed mujoco wheel's libmujoco (RPATH
+    to its folder: the very library the mujoco package has loaded). Raises
+    :class:`FmuError` with the compiler output on failure or any warning."""
+    so = Path(so)
+    src = fmu_src_dir() / "seated_human"
+    libmujoco, mj_include = _mujoco_paths()
+    with tempfile.TemporaryDirectory(dir=so.parent) as tmp:
+        include = Path(tmp) / "include"
+        write_config_header(include / "config.h")
+        out = Path(tmp) / so.name
+        cmd = [cc, *C_FLAGS, f"-I{include}", f"-I{src}", f"-I{mj_include}", "-o", str(out),
+               *(str(src / n) for n in CORE_SOURCES), str(libmujoco), "-lm",
+               "-Wl,--disable-new-dtags", f"-Wl,-rpath,{libmujoco.parent}",
+               "-Wl,--no-undefined", "-Wl,--as-needed"]
+        _run(cmd, f"compiling {so.name}")
+        os.replace(out, so)
+    return so
 
 
 # ------------------------------------------------------------------ win64

@@ -1,16 +1,25 @@
-"""The data the native FMU runs on, as the builder writes it: one output program executed by
-Python (:class:`~seatmodel.simulator.OutputMap`) and by the FMU's C runtime, and the
-``.settled`` layout, written and read from one place."""
+"""The data the native FMU and the Python API run on, as the builder writes it: the output
+program the C core executes (and :class:`~seatmodel.outputs.OutputMap` with numpy, for the
+linear model), and the ``.settled`` layout, written and read from one place."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from seatmodel.fmu.model_files import (SETTLED_MAGIC, output_program, read_settled,
-                                       settled_state)
+import mujoco
+
+from seatmodel.fmu.model_files import SETTLED_MAGIC, read_settled, settled_from_state
 from seatmodel.interface import OUTPUT_NAMES
-from seatmodel.simulator import OutputMap, OutputProgram, Simulator
+from seatmodel.outputs import OutputMap, OutputProgram
+from seatmodel.simulator import Simulator
+
+
+def _last_step_sensors(sim: Simulator) -> np.ndarray:
+    """The sensors after mj_step2 of the last physics step, from the core's state."""
+    nstate = mujoco.mj_stateSize(sim.model, mujoco.mjtState.mjSTATE_INTEGRATION)
+    values = np.frombuffer(sim.get_state(), dtype="<f8", offset=24)
+    return values[nstate:nstate + sim.model.nsensordata].copy()
 
 
 def _recorded_rows(sim: Simulator, n: int = 60) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -22,7 +31,7 @@ def _recorded_rows(sim: Simulator, n: int = 60) -> tuple[np.ndarray, np.ndarray,
                       0.2 * np.sin(0.1 * k), 0.1 * np.cos(0.13 * k), 0.05 * np.sin(0.07 * k)])
         sim.advance(u, 1e-3)
         pv.append(sim.data.sensordata.copy())
-        acc.append(sim._acc_rows.copy())
+        acc.append(_last_step_sensors(sim))
         out.append(sim.outputs())
     return np.array(pv), np.array(acc), np.array(out)
 
@@ -32,19 +41,19 @@ def _recorded_rows(sim: Simulator, n: int = 60) -> tuple[np.ndarray, np.ndarray,
     {"contact_model": "MB_shear", "posture": "slouched", "backrest_support": "low"},
     {"contact_model": "FE", "backrest_support": "middle"},
 ])
-def test_written_output_program_reproduces_the_output_map_exactly(tmp_path, config):
-    """The .out file the builder writes, parsed back and executed, gives the Simulator's
-    outputs bit for bit on recorded sensor rows (row and vectorised executors alike)."""
+def test_written_output_program_is_the_one_the_core_runs(tmp_path, config):
+    """The .out text, parsed back, is the program of the compiled model; executed with numpy
+    on recorded sensor rows it gives the C core's outputs (to rounding: numpy's own order of
+    operations)."""
     sim = Simulator(config)
     path = tmp_path / "model.out"
-    path.write_text(output_program(sim.outmap), encoding="ascii")
+    path.write_text(OutputProgram.of(sim.model).text(), encoding="ascii")
     program = OutputProgram.parse(path.read_text(encoding="ascii"))
-    assert program == sim.outmap.program == OutputProgram.of(sim.model)
+    assert program == sim.outmap.program
     again = OutputMap(sim.model, sim._sd0, program=program)
     pv, acc, out = _recorded_rows(sim)
-    rows = np.array([again.outputs_row(pv[k], acc[k]) for k in range(len(pv))])
-    assert rows.tobytes() == out.tobytes()
-    assert again.outputs(pv, acc).tobytes() == sim.outmap.outputs(pv, acc).tobytes()
+    scale = np.abs(out).max(axis=0) + 1e-9
+    assert np.max(np.abs(again.outputs(pv, acc) - out) / scale) < 1e-12
     assert np.ptp(out[:, OUTPUT_NAMES.index("head.a_z")]) > 0.0  # the run moved
     # every output is written exactly once
     dst = ([d for _, d, _ in program.acc] + [d for _, d in program.disp + program.vel]
@@ -68,7 +77,7 @@ def test_output_program_parser_rejects_what_the_c_parser_rejects():
 
 def test_settled_file_round_trips_field_by_field():
     sim = Simulator({"contact_model": "MB_shear"})
-    data = settled_state(sim)
+    data = settled_from_state(sim.get_state())
     assert data.startswith(SETTLED_MAGIC)
     got = read_settled(data)
     for name, want in (("state", sim._state0), ("ctrl0", sim._ctrl0), ("bias", sim._bias),

@@ -184,7 +184,17 @@ def test_compiled_model_equals_pythons_field_by_field(human_dir, tmp_path, param
     for name in FIELDS:
         assert np.array_equal(getattr(got, name), getattr(want, name)), name
     assert got.opt.timestep == want.opt.timestep == config.timestep_s
+    # and it runs as simulate runs it, to the bit (the Python API is the FMU's own core)
+    t = np.arange(101) * H
+    acc = np.zeros((t.size, 6))
+    acc[:, 0] = 0.8 * np.sin(2 * np.pi * 3.0 * t)
+    acc[:, 2] = 1.2 * np.sin(2 * np.pi * 5.0 * t)
+    acc[:, 4] = 0.3 * np.sin(2 * np.pi * 2.0 * t)
+    got_rows = _fmu_rows(run, acc, H)
     run.free()
+    rest = {k: v for k, v in params.items() if k != "contact_model"}
+    ref = simulate(t, acc, config.contact_model, rest)
+    assert got_rows.tobytes() == np.column_stack([ref[n] for n in OUTPUT_NAMES]).tobytes()
 
 
 def test_most_random_draws_settle():
@@ -213,7 +223,7 @@ def _fmu_rows(run: Logged, acc: np.ndarray, h: float) -> np.ndarray:
     {"contact_model": 3, "body.mass": 110.0, "body.stature": 1.95, "backrest_support": 2},
 ])
 def test_other_occupants_settle_in_the_binary_like_simulate(human_dir, params):
-    """A non-default occupant settles in C; its run equals simulate's to the bit (1e-9)."""
+    """A non-default occupant settles in C; its run equals simulate's to the bit."""
     t = np.arange(301) * H
     acc = np.zeros((t.size, 6))
     acc[:, 0] = 0.8 * np.sin(2 * np.pi * 3.0 * t)
@@ -224,14 +234,13 @@ def test_other_occupants_settle_in_the_binary_like_simulate(human_dir, params):
     rest = {k: v for k, v in params.items() if k != "contact_model"}
     ref = simulate(t, acc, enum_name("ContactModel", params["contact_model"]), rest)
     want = np.column_stack([ref[n] for n in OUTPUT_NAMES])
-    scale = np.maximum(1.0, np.ptp(want, axis=0))
-    assert np.max(np.abs(got - want) / scale) < 1e-9
+    assert got.tobytes() == want.tobytes()
     assert np.ptp(want[:, OUTPUT_NAMES.index("head.a_z")]) > 0.1  # a moving response
 
 
 def test_default_occupant_starts_from_the_shipped_settled_state(human_dir):
-    """At the defaults the FMU loads the settled state the Python model wrote: its first
-    outputs are the Simulator's at t = 0, at rest."""
+    """At the defaults the FMU loads the settled state that ships with the package: its
+    first outputs are the Simulator's at t = 0, at rest."""
     for cm in (1, 2, 3):
         run = _initialised(human_dir, "rest", {"contact_model": cm})
         got = np.array(run.fmu.getReal([run.vr[n] for n in OUTPUT_NAMES]))
@@ -247,7 +256,7 @@ def test_the_fmus_output_programs_are_the_ones_python_executes(human_dir):
     """Every <base>.out in the FMU parses to the OutputProgram that OutputMap executes for
     that combination (the C runtime runs the same data: see the bit-for-bit runs below)."""
     from seatmodel.fmu.model_files import combinations
-    from seatmodel.simulator import OutputProgram
+    from seatmodel.outputs import OutputProgram
 
     models = human_dir / "resources" / "models"
     for _, (cm, po, su) in combinations():
@@ -305,10 +314,7 @@ def test_c_runtime_splits_steps_by_the_python_rule(human_dir):
 @pytest.mark.parametrize("dt", [0.0015, 1e-3 * (1 + 1e-12), 0.0025])
 def test_awkward_communication_steps_equal_simulator_advance(human_dir, dt):
     """doStep of a span that is not whole physics steps (or only nearly) gives the
-    Simulator.advance outputs bit for bit. The FMU starts from the shipped .settled file and
-    executes the shipped .out program: equal outputs at every step also hold the C reader
-    to the Python writer field by field (state, ctrl0, bias, sd0) and the C executor of the
-    output program to OutputMap.outputs_row."""
+    Simulator.advance outputs bit for bit (both run the one C core on the same files)."""
     run = _initialised(human_dir, "awkward", {"contact_model": 2})
     sim = Simulator({"contact_model": 2})
     ins = [run.vr[n] for n in ("seat.a_x", "seat.a_y", "seat.a_z", "seat.alpha_x",

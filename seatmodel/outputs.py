@@ -1,0 +1,294 @@
+"""The contract outputs as a function of MuJoCo's sensors: the output program.
+
+:class:`OutputProgram` says, as data, how each output of :data:`OUTPUT_NAMES` follows from the
+model's sensor rows (which rows, which offsets, which rotations and seat-axis force sums); it
+is written next to each model as ``<base>.out`` and executed by the C core
+(``sm_model_outputs`` in ``fmu_src/seated_human/seated_human.c``) at every communication
+point. :class:`OutputMap` executes the same program on arrays of sensor rows with numpy, for
+the linear model's output Jacobians (:func:`seatmodel.linear.output_map_jacobians`).
+
+Output timing: position and velocity outputs (``d``, ``r``, ``omega``) are those of the state
+at the communication point; acceleration and force outputs (``a``, ``alpha``, ``seat.F``,
+``seat.M``, ``contact.*``) those of the last physics step before it (the sensors after its
+``mj_step2``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from .interface import G_STANDARD, OUTPUT_NAMES, SEGMENTS_ALL, SEGMENTS_ROT
+from .names import (ACC, ANGACC, ANGVEL, CONTACT, FORCE, POS, QUAT, RESTRAINT_POINTS,
+                    RESTRAINT_PREFIX, SEAT_BASE, SEAT_PARTS, restraint_actuator, sensor)
+
+__all__ = ["OutputMap", "OutputProgram", "restraint_actuators", "restraint_arms"]
+
+
+def _quat_rotvec(q: np.ndarray) -> np.ndarray:
+    """Rotation vectors of unit quaternions ``q`` (..., 4) with w first."""
+    q = np.where(q[..., :1] < 0, -q, q)
+    v = q[..., 1:]
+    s = np.linalg.norm(v, axis=-1, keepdims=True)
+    angle = 2.0 * np.arctan2(s, q[..., :1])
+    scale = np.where(s > 1e-12, angle / np.maximum(s, 1e-300), 2.0)
+    return v * scale
+
+
+def _quat_mul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    w1, x1, y1, z1 = np.moveaxis(a, -1, 0)
+    w2, x2, y2, z2 = np.moveaxis(b, -1, 0)
+    return np.stack([w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2,
+                     w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
+                     w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2,
+                     w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2], axis=-1)
+
+
+def _quat_conj(q: np.ndarray) -> np.ndarray:
+    return q * np.array([1.0, -1.0, -1.0, -1.0])
+
+
+@dataclass(frozen=True)
+class _SensorMap:
+    """Addresses of the named sensors in ``sensordata``."""
+
+    adr: dict[str, slice]
+
+    @classmethod
+    def of(cls, model: mujoco.MjModel) -> "_SensorMap":
+        out = {}
+        for i in range(model.nsensor):
+            a, n = model.sensor_adr[i], model.sensor_dim[i]
+            out[model.sensor(i).name] = slice(int(a), int(a + n))
+        return cls(out)
+
+    def __call__(self, sd: np.ndarray, name: str) -> np.ndarray:
+        return sd[..., self.adr[name]]
+
+
+def restraint_actuators(model: mujoco.MjModel) -> list[tuple[str, int, int]]:
+    """The restraint actuators of a model: (name, seat part index in :data:`SEAT_PARTS`,
+    reference site id), in actuator order. A restraint ``restraint_<point>_<axis>`` acts on
+    the seat part of its point (:data:`~seatmodel.names.RESTRAINT_POINTS`; a back restraint
+    point is ``back_<shape>``)."""
+    part_of = dict(RESTRAINT_POINTS)
+    out = []
+    for i in range(model.nu):
+        name = model.actuator(i).name
+        if not name.startswith(RESTRAINT_PREFIX):
+            continue
+        point = next(p for p in part_of if name.startswith(restraint_actuator(p, "")))
+        out.append((name, SEAT_PARTS.index(part_of[point]), int(model.actuator_trnid[i, 1])))
+    return out
+
+
+def restraint_arms(model: mujoco.MjModel, site: int, actuator: int
+                   ) -> tuple[np.ndarray, np.ndarray]:
+    """How a restraint's scalar force f loads the seat: force ``f * fmat`` and moment about
+    the seat reference point ``f * mmat`` (seat axes), from the actuator's gear in the frame of
+    its seat-fixed reference site at t = 0 (a force along the gear's first three entries, a
+    torque about its last three; the site moves mm against a 0.3 m arm: error < 1 %)."""
+    rot = np.empty(9)
+    mujoco.mju_quat2Mat(rot, model.site_quat[site])
+    rot = rot.reshape(3, 3)
+    g = model.actuator_gear[actuator]
+    # the sums in the order of the FMU's C runtime (seated_human.c, program_restraints)
+    nax = -((rot[:, 0] * g[0] + rot[:, 1] * g[1]) + rot[:, 2] * g[2])
+    ntq = -((rot[:, 0] * g[3] + rot[:, 1] * g[4]) + rot[:, 2] * g[5])
+    pos = model.site_pos[site]
+    arm = np.array([pos[1] * nax[2] - pos[2] * nax[1], pos[2] * nax[0] - pos[0] * nax[2],
+                    pos[0] * nax[1] - pos[1] * nax[0]])
+    return nax, arm + ntq
+
+
+@dataclass(frozen=True)
+class OutputProgram:
+    """How every contract output follows from MuJoCo's sensors, as data: the one description
+    that :class:`OutputMap` (Python) and the native FMU's C runtime
+    (``fmu_src/seated_human/seated_human.c``) both execute.
+
+    Indices are positions in ``mjData.sensordata`` and in :data:`OUTPUT_NAMES`. :meth:`text`
+    is the ``<base>.out`` file the FMU reads (format: ``docs/native_fmu.md``), :meth:`parse`
+    reads it back. The parts that depend on the settled state (``sd0``: the displacement
+    offsets, the initial orientations) and on the compiled model (the restraints' axes and
+    arms) are bound by the executor, in Python and C alike.
+    """
+
+    n_out: int
+    acc: tuple[tuple[int, int, float], ...]            # out[dst] = acc[src] + offset
+    disp: tuple[tuple[int, int], ...]                  # out[dst] = sd[src] - sd0[src]
+    vel: tuple[tuple[int, int], ...]                   # out[dst] = sd[src]
+    rot: tuple[tuple[int, int, int, int], ...]         # quaternion sd[q..q+3] -> 3 outputs
+    seat: tuple[int, int]                              # acc[q..q+3] quaternion, acc[p..p+2]
+    parts: tuple[tuple[int, int, int, int, int, int], ...]  # force, torque, point; 3 outputs
+    restraints: tuple[tuple[int, int, int, int], ...]  # force acc[src], part, ref. site, actuator
+    totals: tuple[int, int, int, int, int, int]        # seat.F_x..z, seat.M_x..z
+
+    VERSION = 2
+
+    @classmethod
+    def of(cls, model: mujoco.MjModel) -> "OutputProgram":
+        """The program of a compiled scene (its named sensors and restraint actuators)."""
+        s = _SensorMap.of(model)
+        out_index = {n: i for i, n in enumerate(OUTPUT_NAMES)}
+        acc, disp, vel = [], [], []
+        g = (0.0, 0.0, -G_STANDARD)
+        for seg in SEGMENTS_ALL:
+            a = s.adr[sensor(seg, ACC)]
+            p = s.adr[sensor(seg, POS)]
+            for k, ax in enumerate("xyz"):
+                acc.append((a.start + k, out_index[f"{seg}.a_{ax}"], g[k]))
+                disp.append((p.start + k, out_index[f"{seg}.d_{ax}"]))
+        for seg in SEGMENTS_ROT:
+            w, al = s.adr[sensor(seg, ANGVEL)], s.adr[sensor(seg, ANGACC)]
+            for k, ax in enumerate("xyz"):
+                vel.append((w.start + k, out_index[f"{seg}.omega_{ax}"]))
+                acc.append((al.start + k, out_index[f"{seg}.alpha_{ax}"], 0.0))
+        rot = tuple((s.adr[sensor(seg, QUAT)].start, *(out_index[f"{seg}.r_{ax}"] for ax in "xyz"))
+                    for seg in SEGMENTS_ROT)
+        # forces: contact blocks (force, torque, position: world) of pan, backrest, floor
+        parts = []
+        for part in SEAT_PARTS:
+            b = s.adr[sensor(part, CONTACT)].start
+            parts.append((b, b + 3, b + 6,
+                          *(out_index[f"contact.{part}.F_{ax}"] for ax in "xyz")))
+        restraints = tuple((s.adr[sensor(name, FORCE)].start, part, site, model.actuator(name).id)
+                           for name, part, site in restraint_actuators(model))
+        totals = tuple(out_index[f"seat.{q}_{ax}"] for q in "FM" for ax in "xyz")
+        return cls(len(OUTPUT_NAMES), tuple(acc), tuple(disp), tuple(vel), rot,
+                   (s.adr[sensor(SEAT_BASE, QUAT)].start, s.adr[sensor(SEAT_BASE, POS)].start), tuple(parts),
+                   restraints, totals)
+
+    def text(self) -> str:
+        """The program as the ``<base>.out`` file (offsets round-trip exactly)."""
+        def ints(row) -> str:
+            return " ".join(str(int(v)) for v in row)
+
+        def rows(key, items, fmt=ints) -> list[str]:
+            return [f"{key} {len(items)}"] + [fmt(r) for r in items]
+
+        lines = [f"seatmodel-outputs {self.VERSION}", f"n_out {self.n_out}"]
+        lines += rows("acc", self.acc, lambda r: f"{r[0]} {r[1]} {float(r[2]):.17g}")
+        lines += rows("disp", self.disp) + rows("vel", self.vel) + rows("rot", self.rot)
+        lines += [f"seat {ints(self.seat)}"]
+        lines += rows("parts", self.parts) + rows("restraints", self.restraints)
+        lines += [f"totals {ints(self.totals)}"]
+        return "\n".join(lines) + "\n"
+
+    @classmethod
+    def parse(cls, text: str) -> "OutputProgram":
+        """Read a ``<base>.out`` file back (the C runtime's parser, in Python); raises
+        ``ValueError`` on a wrong header, version, count or line width."""
+        lines = iter(text.splitlines())
+
+        def fields(key, width):
+            words = next(lines, "").split()
+            if not words or words[0] != key or len(words) != 1 + width:
+                raise ValueError(f"expected {key!r} and {width} values, got {words}")
+            return words[1:]
+
+        def rows(key, width, number=False):
+            (n,) = fields(key, 1)
+            out = []
+            for _ in range(int(n)):
+                words = next(lines, "").split()
+                if len(words) != width + number:
+                    raise ValueError(f"a {key!r} line needs {width + number} values: {words}")
+                out.append(tuple(int(v) for v in words[:width])
+                           + ((float(words[width]),) if number else ()))
+            return tuple(out)
+
+        head = next(lines, "").split()
+        if head != ["seatmodel-outputs", str(cls.VERSION)]:
+            raise ValueError(f"not a seatmodel-outputs {cls.VERSION} program: {head}")
+        n_out = int(fields("n_out", 1)[0])
+        acc = rows("acc", 2, number=True)
+        disp, vel, rot = rows("disp", 2), rows("vel", 2), rows("rot", 4)
+        seat = tuple(int(v) for v in fields("seat", 2))
+        parts, restraints = rows("parts", 6), rows("restraints", 4)
+        totals = tuple(int(v) for v in fields("totals", 6))
+        if next(lines, None) is not None:
+            raise ValueError("unexpected line after 'totals'")
+        return cls(n_out, acc, disp, vel, rot, seat, parts, restraints, totals)
+
+
+class OutputMap:
+    """Turns sensor records into the contract outputs (vectorised over leading axes): the
+    Python executor of an :class:`OutputProgram` (by default the model's own).
+
+    ``posvel`` rows supply position/velocity outputs, ``acc`` rows acceleration/force ones;
+    see the module docstring for the timing. Everything is precomputed as index arrays and
+    small matrices, so one row costs a few tens of microseconds.
+    """
+
+    def __init__(self, model: mujoco.MjModel, sd0: np.ndarray,
+                 program: OutputProgram | None = None) -> None:
+        prog = OutputProgram.of(model) if program is None else program
+        self.program = prog
+        self.n_out = prog.n_out
+        self.acc_src = np.array([r[0] for r in prog.acc], dtype=int)
+        self.acc_dst = np.array([r[1] for r in prog.acc], dtype=int)
+        self.acc_off = np.array([r[2] for r in prog.acc], dtype=float)
+        pv = prog.disp + prog.vel
+        self.pv_src = np.array([r[0] for r in pv], dtype=int)
+        self.pv_dst = np.array([r[1] for r in pv], dtype=int)
+        self.pv_off = np.array([-sd0[src] for src, _ in prog.disp] + [0.0] * len(prog.vel))
+        # rotations: dq = q * conj(q0) for the three segments at once
+        self.quat_src = np.array([np.arange(r[0], r[0] + 4) for r in prog.rot])
+        self.quat0_conj = _quat_conj(sd0[self.quat_src])
+        self.rot_dst = np.array([r[1:] for r in prog.rot], dtype=int)
+        # forces: contact blocks (force, torque, position: world) of pan, backrest, floor
+        self.f_src = np.array([[r[0] + k for k in range(3)] for r in prog.parts])
+        self.t_src = np.array([[r[1] + k for k in range(3)] for r in prog.parts])
+        self.p_src = np.array([[r[2] + k for k in range(3)] for r in prog.parts])
+        self.part_f = np.array([r[3:] for r in prog.parts], dtype=int)
+        self.seat_quat = np.arange(prog.seat[0], prog.seat[0] + 4)
+        self.seat_pos = np.arange(prog.seat[1], prog.seat[1] + 3)
+        # restraints: their force and moment on the seat per unit actuator force
+        # (restraint_arms; the FMU computes the same fields from the compiled model)
+        self.r_src = np.array([r[0] for r in prog.restraints], dtype=int)
+        self.r_part = np.array([r[1] for r in prog.restraints], dtype=int)
+        self.r_refsite = np.array([r[2] for r in prog.restraints], dtype=int)
+        fmat = np.zeros((len(prog.parts), 3, len(prog.restraints)))
+        mmat = np.zeros_like(fmat)
+        for j, (_, i, site, act) in enumerate(prog.restraints):
+            fmat[i, :, j], mmat[i, :, j] = restraint_arms(model, site, act)
+        self.r_fmat, self.r_mmat = fmat, mmat
+        self.total_f = np.array(prog.totals[:3], dtype=int)
+        self.total_m = np.array(prog.totals[3:], dtype=int)
+
+    def outputs(self, posvel: np.ndarray, acc: np.ndarray) -> np.ndarray:
+        """Contract outputs for sensor rows ``posvel`` and ``acc`` (same leading shape)."""
+        lead = posvel.shape[:-1]
+        out = np.empty(lead + (self.n_out,))
+        out[..., self.acc_dst] = acc[..., self.acc_src] + self.acc_off
+        out[..., self.pv_dst] = posvel[..., self.pv_src] + self.pv_off
+        dq = _quat_mul(posvel[..., self.quat_src], self.quat0_conj)
+        out[..., self.rot_dst] = _quat_rotvec(dq)
+        # seat orientation: world -> seat axes, R^T v
+        rt = _quat_to_rt(acc[..., self.seat_quat])
+        f_w = acc[..., self.f_src]                      # (..., 3 parts, 3)
+        arm = acc[..., self.p_src] - acc[..., None, self.seat_pos]
+        m_w = acc[..., self.t_src] + np.cross(arm, f_w)
+        f_s = np.einsum("...ij,...pj->...pi", rt, f_w)
+        m_s = np.einsum("...ij,...pj->...pi", rt, m_w)
+        if self.r_src.size:
+            fr = acc[..., self.r_src]
+            f_s = f_s + np.einsum("pij,...j->...pi", self.r_fmat, fr)
+            m_s = m_s + np.einsum("pij,...j->...pi", self.r_mmat, fr)
+        out[..., self.part_f] = f_s
+        out[..., self.total_f] = f_s.sum(axis=-2)
+        out[..., self.total_m] = m_s.sum(axis=-2)
+        return out
+
+
+def _quat_to_rt(q: np.ndarray) -> np.ndarray:
+    """Transposed rotation matrices (world -> body) of unit quaternions (..., 4)."""
+    w, x, y, z = np.moveaxis(q, -1, 0)
+    r = np.stack([
+        1 - 2 * (y * y + z * z), 2 * (x * y + w * z), 2 * (x * z - w * y),
+        2 * (x * y - w * z), 1 - 2 * (x * x + z * z), 2 * (y * z + w * x),
+        2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y)], axis=-1)
+    return r.reshape(q.shape[:-1] + (3, 3))
