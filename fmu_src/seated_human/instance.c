@@ -291,6 +291,7 @@ void *sm_instantiate(const SmApi *api, const char *name, char *resources,
         return NULL;
     }
     char path[MSG_LEN];
+#if SM_USES_MUJOCO
     snprintf(path, sizeof path, "%s/models/index.txt", w->resources);
     FILE *fp = sm_fopen(path, "r");
     if (!fp) {
@@ -305,6 +306,9 @@ void *sm_instantiate(const SmApi *api, const char *name, char *resources,
         inst_free(w);
         return NULL;
     }
+#else
+    (void)location; /* a plain C model reads no resources */
+#endif
     w->magic = INST_MAGIC;
     w->api = api;
     w->host = host;
@@ -312,8 +316,13 @@ void *sm_instantiate(const SmApi *api, const char *name, char *resources,
     sm_c_locale_new(&w->c_locale);
     w->log = (SmLog){model_log, w};
     start_values(w);
+#if SM_USES_MUJOCO
     snprintf(path, sizeof path, "%s: native FMU (C over MuJoCo %s, no Python); resources %s",
              SM_MODEL_IDENTIFIER, sm_mujoco_version(), w->resources);
+#else
+    snprintf(path, sizeof path, "%s: native FMU (plain C, no Python); resources %s",
+             SM_MODEL_IDENTIFIER, w->resources);
+#endif
     if (w->logging_on) deliver(w, SM_STATUS_OK, path);
     else w->pending = sm_dup_text(path); /* for a host that enables logging right after */
     return w;
@@ -997,6 +1006,7 @@ int sm_refuse(void *c, int s, const char *what)
 }
 
 /* ==================================================================== test exports */
+#if SM_USES_MUJOCO
 /* The MJCF text the instance's model was compiled from; NULL before leaving
  * initialization mode (valid until the model changes). */
 SM_EXPORT const char *seatmodel_model_xml(void *c)
@@ -1037,3 +1047,4 @@ SM_EXPORT int seatmodel_provoke_mujoco_error(void *c)
     }
     return end(w, SM_STATUS_OK);
 }
+#endif /* SM_USES_MUJOCO */

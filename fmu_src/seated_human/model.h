@@ -1,6 +1,7 @@
-/* The model side of the SeatedHuman FMU: what the version-neutral FMU core (instance.c,
- * under the FMI 2.0 and 3.0 glues) calls. Implemented in seated_human.c over libmujoco; no
- * Python anywhere.
+/* The model side of a native FMU: what the version-neutral FMU core (instance.c, under the
+ * FMI 2.0 and 3.0 glues) calls. Implemented for SeatedHuman in seated_human.c over libmujoco
+ * (config.h: SM_USES_MUJOCO 1) and for VehicleRide in ../vehicle_ride/vehicle_ride.c in
+ * plain C (SM_USES_MUJOCO 0: no resources, no MuJoCo); no Python anywhere.
  *
  * Units: times in s, inputs in m/s2 and rad/s2, outputs as in modelDescription.xml.
  * Parameters are passed as one array of SM_N_PARAMETERS doubles in variable-table order
@@ -52,8 +53,11 @@ void sm_model_free(SmModel *sm);
 /* The parameters the model was compiled for (SM_N_PARAMETERS values). */
 const double *sm_model_params(const SmModel *sm);
 
+#if SM_USES_MUJOCO /* config.h: what only a model over MuJoCo has */
 /* The MJCF text the model was compiled from. */
 const char *sm_model_xml(const SmModel *sm);
+
+#endif
 
 /* "<base>.xml, settled state from ...": for the log. */
 const char *sm_model_origin(const SmModel *sm);
@@ -80,6 +84,7 @@ int sm_model_get_state(SmModel *sm, void *buf, size_t size, const SmLog *log, ch
 int sm_model_set_state(SmModel *sm, const void *buf, size_t size, const SmLog *log, char *err,
                        size_t n_err);
 
+#if SM_USES_MUJOCO
 /* mj_saveModel of the compiled model to `path`. */
 int sm_model_save(SmModel *sm, const char *path, const SmLog *log, char *err, size_t n_err);
 
@@ -89,5 +94,6 @@ int sm_provoke_mujoco_error(const SmLog *log, char *err, size_t n_err);
 
 /* "MuJoCo <version>" of the libmujoco in use. */
 const char *sm_mujoco_version(void);
+#endif
 
 #endif

@@ -38,6 +38,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "config.h" /* SM_USES_MUJOCO */
 #include "platform.h"
 
 #ifndef _WIN32
@@ -86,8 +87,10 @@ int sm_mujoco_load(char *err, size_t n_err)
 #include <windows.h>
 #include <locale.h>
 
+#if SM_USES_MUJOCO
 #define SM_MUJOCO_TABLE /* the table's members under the real names, no call macros */
 #include "mujoco_api.h"
+#endif
 
 /* ---------------------------------------------------------------- locale */
 void sm_c_locale_new(SmCLocale *c) { *c = 1; }
@@ -169,12 +172,14 @@ static wchar_t *utf8_to_wide(const char *s)
     return w;
 }
 
+#if SM_USES_MUJOCO
 static void wide_to_utf8(const wchar_t *w, char *out, size_t n)
 {
     if (n == 0) return;
     if (WideCharToMultiByte(CP_UTF8, 0, w, -1, out, (int)n, NULL, NULL) <= 0) out[0] = 0;
     out[n - 1] = 0;
 }
+#endif
 
 /* A path that is not UTF-8 (a host passing its ANSI code page) is opened as it is. */
 FILE *sm_fopen(const char *path, const char *mode)
@@ -186,6 +191,7 @@ FILE *sm_fopen(const char *path, const char *mode)
     return fp;
 }
 
+#if SM_USES_MUJOCO
 /* ---------------------------------------------------------------- mujoco.dll */
 SmMujocoApi sm_mujoco;
 
@@ -285,4 +291,5 @@ int sm_mujoco_load(char *err, size_t n_err)
     if (!loaded) snprintf(err, n_err, "%s", load_error);
     return loaded;
 }
+#endif /* SM_USES_MUJOCO */
 #endif

@@ -58,6 +58,7 @@ __all__ = ["FMI_GLUES", "MODEL_IDENTIFIER", "PLATFORMS", "check_win64_binary",
            "export_re", "fmu_src_dir", "mingw_missing", "win64_mujoco", "write_config_header"]
 
 MODEL_IDENTIFIER = "SeatedHuman"
+VEHICLE_IDENTIFIER = "VehicleRide"
 C_FLAGS = ("-O2", "-fPIC", "-shared", "-fvisibility=hidden", "-ffp-contract=off",
            "-std=gnu11", "-Wall", "-Wextra")
 """Compiler flags. ``-ffp-contract=off``: no fused multiply-add, so that every product and
@@ -122,14 +123,11 @@ def _macro(name: str) -> str:
     return re.sub(r"[^0-9A-Za-z]", "_", name).upper()
 
 
-def _config_text() -> str:
-    from seatmodel.interface import ENUMERATIONS, SEATED_HUMAN_VARIABLES, SHIPPED_VALUE
-    from seatmodel.simulator import (BASE_JOINT, DISPLACEMENT_LIMIT_M, OCCUPANT_JOINT,
-                                     SENSOR_LIMIT, SETPOINT_PREFIXES, SETTLE_S)
-    from seatmodel.steps import REMAINDER_MIN, STEP_TOLERANCE
-
-    table = SEATED_HUMAN_VARIABLES
-    enums = list(ENUMERATIONS)
+def _table(table, enumerations) -> tuple[dict[str, int], list[str], list[str], list[str],
+                                        list[str]]:
+    """The generated C tables of a variable table: (count per causality, parameter macros,
+    variable rows, enumeration item arrays, enumeration rows)."""
+    enums = list(enumerations)
     pos = {"input": 0, "output": 0, "parameter": 0}
     rows, par_macros = [], []
     for vr, v in enumerate(table):
@@ -152,10 +150,56 @@ def _config_text() -> str:
             f"{int(v.sentinel is not None)}, {_c_double(v.sentinel)}, "
             f"{_c_double(v.explicit_min if v.explicit_min is not None else v.min)}}}, /* vr {vr} */")
     enum_items, enum_rows = [], []
-    for j, (type_name, items) in enumerate(ENUMERATIONS.items()):
+    for j, (type_name, items) in enumerate(enumerations.items()):
         names = ", ".join(_c_str(n) for n, _ in items)
         enum_items.append(f"static const char *const SM_ENUM_ITEMS_{j}[] = {{{names}}};")
         enum_rows.append(f"    {{{_c_str(type_name)}, {len(items)}, SM_ENUM_ITEMS_{j}}},")
+    return pos, par_macros, rows, enum_items, enum_rows
+
+
+_TYPES = [
+    "typedef enum { SM_INPUT, SM_OUTPUT, SM_PARAMETER } SmCausality;",
+    "typedef enum { SM_REAL, SM_INTEGER, SM_ENUMERATION } SmKind;",
+    "typedef enum { SM_CONTINUOUS, SM_DISCRETE, SM_FIXED, SM_TUNABLE } SmVariability;",
+    "",
+    "typedef struct {",
+    "    const char *name;",
+    "    const char *unit;",
+    "    SmCausality causality;",
+    "    SmKind kind;",
+    "    SmVariability variability;",
+    "    int pos; /* index among the variables of its causality */",
+    "    int has_start;",
+    "    double start;",
+    "    int has_min;",
+    "    double min;",
+    "    int has_max;",
+    "    double max;",
+    "    int enumeration; /* index into SM_ENUMERATIONS, -1 if none */",
+    "    int has_sentinel; /* a start value with a meaning of its own (SM_SHIPPED_VALUE) */",
+    "    double sentinel;",
+    "    double explicit_min; /* lower bound of the other values (min if no sentinel) */",
+    "} SmVariable;",
+    "",
+    "typedef struct {",
+    "    const char *type_name;",
+    "    int n_items; /* item values are 1 .. n_items */",
+    "    const char *const *items;",
+    "} SmEnumeration;",
+    "",
+]
+"""The C types of the generated tables (the same for every model)."""
+
+
+def _config_text() -> str:
+    from seatmodel.interface import ENUMERATIONS, SEATED_HUMAN_VARIABLES, SHIPPED_VALUE
+    from seatmodel.simulator import (BASE_JOINT, DISPLACEMENT_LIMIT_M, OCCUPANT_JOINT,
+                                     SENSOR_LIMIT, SETPOINT_PREFIXES, SETTLE_S)
+    from seatmodel.steps import REMAINDER_MIN, STEP_TOLERANCE
+
+    table = SEATED_HUMAN_VARIABLES
+    enums = list(ENUMERATIONS)
+    pos, par_macros, rows, enum_items, enum_rows = _table(table, ENUMERATIONS)
     from seatmodel.parametric import FEATURE_NAMES, RESTRAINT_FEATURES
     from seatmodel.seat.restraints import LEGACY, PARAMETERS as RESTRAINT_PARAMETERS
 
@@ -181,6 +225,7 @@ def _config_text() -> str:
         f"#define SM_N_OUTPUTS {pos['output']}",
         f"#define SM_N_PARAMETERS {pos['parameter']}",
         f"#define SM_N_ENUMERATIONS {len(enums)}",
+        "#define SM_USES_MUJOCO 1 /* the model runs on libmujoco (instance.c, platform.c) */",
         "",
         f"#define SM_SETTLE_S {_c_double(SETTLE_S)} /* s, simulated settling before t = 0 */",
         f"#define SM_SENSOR_LIMIT {_c_double(SENSOR_LIMIT)} /* instability threshold */",
@@ -214,35 +259,7 @@ def _config_text() -> str:
         *restraint_rows,
         "};",
         "",
-        "typedef enum { SM_INPUT, SM_OUTPUT, SM_PARAMETER } SmCausality;",
-        "typedef enum { SM_REAL, SM_INTEGER, SM_ENUMERATION } SmKind;",
-        "typedef enum { SM_CONTINUOUS, SM_DISCRETE, SM_FIXED, SM_TUNABLE } SmVariability;",
-        "",
-        "typedef struct {",
-        "    const char *name;",
-        "    const char *unit;",
-        "    SmCausality causality;",
-        "    SmKind kind;",
-        "    SmVariability variability;",
-        "    int pos; /* index among the variables of its causality */",
-        "    int has_start;",
-        "    double start;",
-        "    int has_min;",
-        "    double min;",
-        "    int has_max;",
-        "    double max;",
-        "    int enumeration; /* index into SM_ENUMERATIONS, -1 if none */",
-        "    int has_sentinel; /* a start value with a meaning of its own (SM_SHIPPED_VALUE) */",
-        "    double sentinel;",
-        "    double explicit_min; /* lower bound of the other values (min if no sentinel) */",
-        "} SmVariable;",
-        "",
-        "typedef struct {",
-        "    const char *type_name;",
-        "    int n_items; /* item values are 1 .. n_items */",
-        "    const char *const *items;",
-        "} SmEnumeration;",
-        "",
+        *_TYPES,
         *enum_items,
         "",
         "static const SmEnumeration SM_ENUMERATIONS[SM_N_ENUMERATIONS] = {",
@@ -258,6 +275,80 @@ def _config_text() -> str:
         "",
     ]
     return "\n".join(lines)
+
+
+def _vehicle_config_text() -> str:
+    """``config.h`` of the native VehicleRide FMU, from :mod:`seatmodel.vehicles` (its
+    variable table, enumerations, the road's fixed synthesis parameters and ISO 8608 class
+    values) and the communication-point tolerances of :mod:`seatmodel.fmu.slave_constants`."""
+    from seatmodel.interface import G_STANDARD
+    from seatmodel.vehicles.road import GD_N0_M3, N0_CYCLE_PER_M, ROAD_CLASSES, RoadParams
+    from seatmodel.vehicles.variables import VEHICLE_ENUMERATIONS, VEHICLE_VARIABLES
+
+    table = VEHICLE_VARIABLES
+    pos, par_macros, rows, enum_items, enum_rows = _table(table, VEHICLE_ENUMERATIONS)
+    road = RoadParams()
+    magic = slave_constants.STATE_MAGIC.decode("ascii")
+    lines = [
+        "/* Generated by seatmodel.fmu.native_build from seatmodel.vehicles and",
+        " * seatmodel.fmu.slave_constants. Do not edit. */",
+        "#ifndef SEATMODEL_CONFIG_H",
+        "#define SEATMODEL_CONFIG_H",
+        "",
+        f"#define SM_MODEL_IDENTIFIER {_c_str(VEHICLE_IDENTIFIER)}",
+        f"#define SM_N_VARIABLES {len(table)}",
+        f"#define SM_N_INPUTS {pos['input']}",
+        f"#define SM_N_OUTPUTS {pos['output']}",
+        f"#define SM_N_PARAMETERS {pos['parameter']}",
+        f"#define SM_N_ENUMERATIONS {len(VEHICLE_ENUMERATIONS)}",
+        "#define SM_USES_MUJOCO 0 /* plain C: no libmujoco, no resources */",
+        "",
+        f"#define SM_TIME_RTOL {_c_double(slave_constants.TIME_RTOL)} /* communication point "
+        "check */",
+        f"#define SM_TIME_ATOL {_c_double(slave_constants.TIME_ATOL)} /* s */",
+        f"#define SM_STATE_MAGIC {_c_str(magic)} /* first 8 bytes of a serialized state */",
+        "",
+        f"#define VR_G {_c_double(G_STANDARD)} /* m/s2, the static loads' gravity */",
+        "/* the road's synthesis parameters the FMU does not expose (RoadParams defaults) */",
+        f"#define VR_N0 {_c_double(N0_CYCLE_PER_M)} /* cycle/m */",
+        f"#define VR_N_MIN {_c_double(road.n_min_cycle_per_m)} /* cycle/m */",
+        f"#define VR_N_MAX {_c_double(road.n_max_cycle_per_m)} /* cycle/m */",
+        f"#define VR_DX {_c_double(road.dx_m)} /* m */",
+        f"#define VR_N_SAMPLES {int(road.n_samples)}",
+        f"#define VR_LEAD_IN {_c_double(road.lead_in_m)} /* m */",
+        f"#define VR_RAMP {_c_double(road.ramp_m)} /* m */",
+        "/* ISO 8608 Gd(n0) of the road classes, enumeration value - 1 (m3) */",
+        f"#define VR_N_CLASSES {len(ROAD_CLASSES)}",
+        "static const double VR_GD_N0[VR_N_CLASSES] = {"
+        + ", ".join(_c_double(GD_N0_M3[c]) for c in ROAD_CLASSES) + "};",
+        "",
+        "/* position of each parameter in the parameter array (table order) */",
+        *par_macros,
+        "",
+        *_TYPES,
+        *enum_items,
+        "",
+        "static const SmEnumeration SM_ENUMERATIONS[SM_N_ENUMERATIONS] = {",
+        *enum_rows,
+        "};",
+        "",
+        "/* value reference = index */",
+        "static const SmVariable SM_VARIABLES[SM_N_VARIABLES] = {",
+        *rows,
+        "};",
+        "",
+        "#endif",
+        "",
+    ]
+    return "\n".join(lines)
+
+
+def write_vehicle_config_header(path: Path) -> Path:
+    """Write the VehicleRide ``config.h`` to ``path``; returns ``path``."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(_vehicle_config_text(), encoding="ascii")
+    return path
 
 
 def write_config_header(path: Path) -> Path:
@@ -558,6 +649,122 @@ def compile_seated_human_win64(build_dir: Path, *, cc: str = WIN64_CC,
     shutil.copy2(mj / "mujoco.dll", copied)
     check_win64_binary(dll, copied, fmi_version)
     return [dll, copied]
+
+
+# ------------------------------------------------------------------ VehicleRide
+VEHICLE_SHARED = ("instance.c", "platform.c")
+"""The model-neutral sources of ``fmu_src/seated_human`` a VehicleRide library shares (with
+its FMI version's glue); the model is ``fmu_src/vehicle_ride/vehicle_ride.c``."""
+LINUX_SYSTEM_LIBS = re.compile(r"^(libc\.so\.6|libm\.so\.6)$")
+"""What VehicleRide.so may need: the C library and libm, nothing else."""
+
+
+def _vehicle_sources(fmi_version: str) -> tuple[Path, list[Path]]:
+    _fmi_prefix(fmi_version)
+    shared = fmu_src_dir() / "seated_human"
+    sources = [shared / n for n in (*VEHICLE_SHARED, FMI_GLUES[fmi_version])]
+    sources.append(fmu_src_dir() / "vehicle_ride" / "vehicle_ride.c")
+    missing = [str(p) for p in sources if not p.is_file()]
+    if missing:
+        raise FmuError(f"missing C sources: {', '.join(missing)}")
+    return shared, sources
+
+
+def check_vehicle_binary(so: Path, fmi_version: str = "2.0") -> None:
+    """Raise :class:`FmuError` naming every problem if the linux64 VehicleRide library needs
+    anything but libc and libm, any Python symbol, or exports anything but its FMI
+    functions and ``seatmodel_*``."""
+    allowed, prefix = export_re(fmi_version), _fmi_prefix(fmi_version)
+    problems = [f"needs {name} (VehicleRide.so may need libc and libm only)"
+                for name in _needed(so) if not LINUX_SYSTEM_LIBS.match(name)]
+    for defined, _version, name in _dynamic_symbols(so):
+        if not defined and (name.startswith("Py") or name.startswith("_Py")):
+            problems.append(f"needs the Python symbol {name}")
+        if defined and not allowed.match(name):
+            problems.append(f"exports {name} (only {prefix}* and seatmodel_* may be exported)")
+    if problems:
+        raise FmuError(f"{so.name}: " + "; ".join(problems))
+
+
+def compile_vehicle_ride(build_dir: Path, *, cc: str = "gcc", fmi_version: str = "2.0",
+                         extra_flags: Iterable[str] = ()) -> list[Path]:
+    """Compile the native VehicleRide model (plain C, no MuJoCo, no Python) with the shared
+    FMU core and the glue of ``fmi_version`` into ``build_dir/VehicleRide.so`` and check it
+    (:func:`check_vehicle_binary`). Returns ``[VehicleRide.so]``."""
+    build_dir = Path(build_dir)
+    build_dir.mkdir(parents=True, exist_ok=True)
+    shared, sources = _vehicle_sources(fmi_version)
+    include = build_dir / "include"
+    write_vehicle_config_header(include / "config.h")
+    so = build_dir / f"{VEHICLE_IDENTIFIER}.so"
+    cmd = [cc, *C_FLAGS, *extra_flags, f"-I{include}", f"-I{shared}",
+           f"-I{_fmi_headers(fmi_version)}", "-o", str(so), *map(str, sources), "-lm",
+           "-Wl,--no-undefined", "-Wl,--as-needed"]
+    _run(cmd, f"compiling {so.name}")
+    check_vehicle_binary(so, fmi_version)
+    return [so]
+
+
+def compile_vehicle_ride_win64(build_dir: Path, *, cc: str = WIN64_CC,
+                               fmi_version: str = "2.0") -> list[Path]:
+    """Cross-compile :func:`compile_vehicle_ride`'s sources with mingw-w64 into
+    ``build_dir/VehicleRide.dll`` (imports: Windows and its C runtime only). Returns
+    ``[VehicleRide.dll]``."""
+    build_dir = Path(build_dir)
+    build_dir.mkdir(parents=True, exist_ok=True)
+    shared, sources = _vehicle_sources(fmi_version)
+    include = build_dir / "include"
+    write_vehicle_config_header(include / "config.h")
+    dll = build_dir / f"{VEHICLE_IDENTIFIER}.dll"
+    cmd = [cc, *WIN64_C_FLAGS, f"-I{include}", f"-I{shared}",
+           f"-I{_fmi_headers(fmi_version)}", "-o", str(dll), *map(str, sources),
+           *WIN64_LINK_FLAGS]
+    _run(cmd, f"compiling {dll.name}")
+    allowed, prefix = export_re(fmi_version), _fmi_prefix(fmi_version)
+    problems = [f"imports {n}, which Windows does not provide" for n in pe_imports(dll)
+                if not WIN64_SYSTEM_DLLS.match(n)]
+    exports = pe_exports(dll)
+    if f"{prefix}DoStep" not in exports:
+        problems.append(f"does not export {prefix}DoStep")
+    problems += [f"exports {n} (only {prefix}* and seatmodel_* may be exported)"
+                 for n in exports if not allowed.match(n)]
+    if problems:
+        raise FmuError(f"{dll.name}: " + "; ".join(problems))
+    return [dll]
+
+
+def compile_vehicle_platforms(build_dir: Path, platforms: Sequence[str] | None = None, *,
+                              log: Callable[[str], None] | None = None,
+                              fmi_version: str = "2.0") -> dict[str, list[Path]]:
+    """The VehicleRide binaries of each platform, as :func:`compile_platforms` does for
+    SeatedHuman (``None``: linux64, and win64 if mingw-w64 is installed)."""
+    if log is None:
+        def log(text: str) -> None:
+            print(text, file=sys.stderr)
+    wanted = list(PLATFORMS if platforms is None else platforms)
+    unknown = [p for p in wanted if p not in PLATFORMS]
+    if unknown or not wanted:
+        raise FmuError(f"platforms {wanted}: choose from {list(PLATFORMS)}")
+    build_dir = Path(build_dir)
+    out = {}
+    if "linux64" in wanted:
+        out["linux64"] = compile_vehicle_ride(build_dir / "linux64", fmi_version=fmi_version)
+    if "win64" in wanted:
+        why = mingw_missing()
+        if why is None:
+            out["win64"] = compile_vehicle_ride_win64(build_dir / "win64",
+                                                      fmi_version=fmi_version)
+        elif platforms is None:
+            log(f"warning: VehicleRide.fmu is built for linux64 only: {why}")
+        else:
+            raise FmuError(f"cannot build VehicleRide for win64: {why}")
+    if "linux64" in out and "win64" in out:
+        linux = {n for d, _, n in _dynamic_symbols(out["linux64"][0]) if d}
+        win = set(pe_exports(out["win64"][0]))
+        if linux != win:
+            raise FmuError(f"VehicleRide: linux64 and win64 export different functions: only "
+                           f"linux64 {sorted(linux - win)}, only win64 {sorted(win - linux)}")
+    return out
 
 
 def compile_platforms(build_dir: Path, platforms: Sequence[str] | None = None, *,
