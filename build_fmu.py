@@ -6,9 +6,8 @@ The checkout's entry point; an installed package does the same with ``seatmodel 
 (both call :func:`seatmodel.fmu.project.build_fmus`).
 
 SeatedHuman.fmu is native: a C library over libmujoco (both in ``binaries/linux64/``) and the
-model's data in ``resources/models/``; it needs no Python on the host. VehicleRide.fmu is a
-pythonfmu slave behind the project's C bridge: it carries its own copy of the ``seatmodel``
-package and needs the Python recorded in ``resources/python_interpreter.txt``.
+model's data in ``resources/models/``; it needs no Python on the host. VehicleRide.fmu is
+native too: plain C (``fmu_src/vehicle_ride/vehicle_ride.c``), no Python, no MuJoCo.
 """
 
 from __future__ import annotations

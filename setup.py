@@ -10,7 +10,7 @@ from setuptools import find_namespace_packages, setup
 
 FMU_SRC = {"seatmodel.fmu_src": "fmu_src"}
 FMU_SRC_PACKAGES = ["seatmodel.fmu_src", "seatmodel.fmu_src.native",
-                    "seatmodel.fmu_src.seated_human"]
+                    "seatmodel.fmu_src.seated_human", "seatmodel.fmu_src.vehicle_ride"]
 
 setup(
     packages=find_namespace_packages(include=["seatmodel", "seatmodel.*"]) + FMU_SRC_PACKAGES,
@@ -19,5 +19,6 @@ setup(
         "seatmodel": ["data/*.csv", "data/*.json", "data/**/*"],
         "seatmodel.fmu_src.native": ["*.c", "*.h"],
         "seatmodel.fmu_src.seated_human": ["*.c", "*.h"],
+        "seatmodel.fmu_src.vehicle_ride": ["*.c", "*.h"],
     },
 )

@@ -1,6 +1,6 @@
 """The project's FMUs: where their sources are, how to build them, where a built one is found.
 
-The C and pythonfmu sources of the FMUs live in the checkout's ``fmu_src/``; a wheel ships
+The C sources of the FMUs (and the pythonfmu test slaves) live in the checkout's ``fmu_src/``; a wheel ships
 them inside the package as ``seatmodel/fmu_src/`` (``setup.py``), so an installed package
 builds the FMUs with no checkout (:func:`build_fmus`, the ``seatmodel build-fmu`` command).
 
@@ -27,7 +27,6 @@ from seatmodel.errors import FmuError
 # the folders live in the leaf seatmodel.paths (re-exported here, where they always were)
 from seatmodel.paths import (fmu_src_dir, repo_root, user_calibrated_dir, user_data_dir,
                              user_fmu_dir)
-from seatmodel.paths import package_dir as _package_dir
 
 __all__ = ["build_fmus", "default_fmu_dir", "find_fmu", "fmu_search_dirs",
            "fmu_src_dir", "repo_root", "user_calibrated_dir", "user_data_dir", "user_fmu_dir"]
@@ -78,32 +77,24 @@ def _check_tools() -> None:
 def build_fmus(out_dir: Path | None = None, *, platforms: Sequence[str] | None = None,
                log: Callable[[str], None] | None = None) -> list[Path]:
     """Build and validate ``SeatedHuman.fmu`` (native, FMI 2.0), ``fmi3/SeatedHuman.fmu``
-    (the same native model as FMI 3.0) and ``VehicleRide.fmu`` (pythonfmu) into ``out_dir``
-    (default :func:`default_fmu_dir`); returns their paths.
+    (the same native model as FMI 3.0) and ``VehicleRide.fmu`` (native, plain C:
+    :func:`seatmodel.fmu.vehicle_ride.build_vehicle_ride`) into ``out_dir`` (default
+    :func:`default_fmu_dir`); returns their paths.
 
-    ``platforms``: the SeatedHuman binaries required (see
+    ``platforms``: the binaries required (see
     :func:`seatmodel.fmu.seated_human.build_seated_human`); ``None`` builds linux64 and, with
     mingw-w64, win64. ``log`` receives the build's notes (default: stderr). Raises
     :class:`FmuError` with one line first (a missing compiler, a failed compile or
     validation)."""
-    from seatmodel.fmu.builder import build_fmu  # noqa: PLC0415 - pythonfmu is heavy
     from seatmodel.fmu.seated_human import build_seated_human  # noqa: PLC0415
-    from seatmodel.vehicles.variables import (VEHICLE_ENUMERATIONS,  # noqa: PLC0415
-                                              VEHICLE_UNITS, VEHICLE_VARIABLES)
+    from seatmodel.fmu.vehicle_ride import build_vehicle_ride  # noqa: PLC0415
 
     _check_tools()
     out_dir = Path(out_dir) if out_dir is not None else default_fmu_dir()
-    src = fmu_src_dir()
     meta = dict(version=seatmodel.__version__, author="seatmodel developers", license="MIT",
                 default_experiment={"startTime": 0.0, "stopTime": 35.0, "stepSize": 0.001})
     human = build_seated_human(out_dir, platforms=platforms, log=log, **meta)
     human3 = build_seated_human(out_dir, platforms=platforms, log=log, fmi_version="3.0",
                                 **meta)
-    vehicle = build_fmu(src / "VehicleRide.py", model_identifier="VehicleRide",
-                        variables=VEHICLE_VARIABLES, enumerations=VEHICLE_ENUMERATIONS,
-                        units=VEHICLE_UNITS, out_dir=out_dir, project_files=[_package_dir()],
-                        description="7-DOF full-car ride model on an ISO 8608 road with a "
-                        "seat mounting point",
-                        output_dependencies={},  # outputs change in fmi2DoStep only
-                        **meta)
+    vehicle = build_vehicle_ride(out_dir, platforms=platforms, log=log, **meta)
     return [human, human3, vehicle]

@@ -1,4 +1,5 @@
-"""Session fixtures: VehicleRide.fmu and RigidOccupant.fmu built once; an ecos executable."""
+"""Session fixtures: VehicleRide.fmu (native) and RigidOccupant.fmu (pythonfmu) built once; an
+ecos executable."""
 
 from __future__ import annotations
 
@@ -19,20 +20,16 @@ def _load(path: Path):
 
 @pytest.fixture(scope="session")
 def fmus(tmp_path_factory) -> dict[str, Path]:
-    """Build both FMUs with seatmodel.fmu.builder (native loader, validated)."""
+    """Build VehicleRide.fmu (native C, seatmodel.fmu.vehicle_ride) and RigidOccupant.fmu
+    (pythonfmu, seatmodel.fmu.builder); both validated."""
     pytest.importorskip("fmpy")
     pytest.importorskip("pythonfmu")
     from seatmodel.fmu.builder import build_fmu
-    from seatmodel.vehicles.variables import (VEHICLE_ENUMERATIONS, VEHICLE_UNITS,
-                                              VEHICLE_VARIABLES)
+    from seatmodel.fmu.vehicle_ride import build_vehicle_ride
 
     out = tmp_path_factory.mktemp("fmus")
     ro = _load(ROOT / "fmu_src" / "RigidOccupant.py")
-    vehicle = build_fmu(ROOT / "fmu_src" / "VehicleRide.py", model_identifier="VehicleRide",
-                        variables=VEHICLE_VARIABLES, enumerations=VEHICLE_ENUMERATIONS,
-                        units=VEHICLE_UNITS, out_dir=out, project_files=[ROOT / "seatmodel"],
-                        requirements=("numpy", "scipy", "pythonfmu"),
-                        description="7-DOF full-car ride model on an ISO 8608 road")
+    vehicle = build_vehicle_ride(out, platforms=["linux64"])
     occupant = build_fmu(ROOT / "fmu_src" / "RigidOccupant.py", model_identifier="RigidOccupant",
                          variables=ro.RIGID_OCCUPANT_VARIABLES, enumerations={},
                          units=ro.RIGID_OCCUPANT_UNITS, out_dir=out,
