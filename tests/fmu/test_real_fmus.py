@@ -1,4 +1,4 @@
-"""The real FMUs (native SeatedHuman, VehicleRide through the bridge): several instances
+"""The real FMUs (native SeatedHuman, native VehicleRide): several instances
 in one process, repeated instantiation, reset/state bit-exactness, native hosts, errors.
 
 The FMUs are built once per session with ``python build_fmu.py --out <tmp>``.
@@ -7,7 +7,6 @@ The FMUs are built once per session with ``python build_fmu.py --out <tmp>``.
 from __future__ import annotations
 
 import csv
-import gc
 import math
 import subprocess
 import sys
@@ -92,46 +91,32 @@ def test_fmpy_runs_in_one_process_use_each_fmus_own_files(built, tmp_path):
     assert "head.a_z" in OUTPUT_NAMES
     np.testing.assert_array_equal(first, second)
     np.testing.assert_allclose(first, ref[:first.size], rtol=0, atol=1e-9)
-    # VehicleRide (a pythonfmu slave) twice with other parameters: the second run, after
-    # the first extraction was deleted, equals a run of its own in this process
+    # VehicleRide twice with other parameters: the second run, after the first extraction
+    # was deleted, equals a run of its own in this process
     from fmpy import simulate_fmu
 
     rides = np.load(str(out) + ".vehicle.npy")
     alone = simulate_fmu(str(built / "VehicleRide.fmu"), stop_time=0.2, step_size=0.001,
                          output=["seat.a_z"], start_values={"road.class": 5})["seat.a_z"]
-    # to the last bit but one: VehicleRide is numpy code run in two processes, whose BLAS may
-    # round a sum differently (seen under pytest-xdist: 5 of 201 samples 1 ulp apart); another
+    # bit for bit: the native VehicleRide is the same C code in both processes; another
     # model or stale files differ by far more (the two road classes: > 1e-3)
-    np.testing.assert_allclose(rides[1], alone, rtol=1e-14, atol=0)
+    np.testing.assert_array_equal(rides[1], alone)
     assert np.max(np.abs(rides[0] - rides[1])) > 1e-3
 
 
-def _live_slaves(unzip_dir: Path) -> int:
-    """Python slave objects of this FMU's class alive in this process."""
-    module = (unzip_dir / "resources" / "slavemodule.txt").read_text().strip()
-    gc.collect()
-    return sum(1 for o in gc.get_objects() if type(o).__module__ == module)
-
-
 def test_twenty_sequential_instances(human_dir, vehicle_dir):
-    """Each FMU instantiated, stepped and freed 20 times: the same numbers every time, and
-    VehicleRide's Python slaves are all released (SeatedHuman's memory: test_native_fmu)."""
+    """Each FMU instantiated, stepped and freed 20 times: the same numbers every time
+    (SeatedHuman's memory: test_native_fmu)."""
     for model, unzip_dir in (("SeatedHuman", human_dir), ("VehicleRide", vehicle_dir)):
-        python = model == "VehicleRide"
-        before = _live_slaves(unzip_dir) if python else 0
         first = None
         for cycle in range(20):
             run = Run(unzip_dir, model, f"cycle{cycle}")
-            if python:
-                assert _live_slaves(unzip_dir) == before + 1
             rows = np.array([run.step() for _ in range(5)])
             run.free()
             if first is None:
                 first = rows
             assert np.array_equal(rows, first), (model, cycle)
         assert np.ptp(first[:, 0]) > 0
-        if python:  # fmi2FreeInstance released its references
-            assert _live_slaves(unzip_dir) == before
 
 
 # ------------------------------------------------------------------ reset and FMU state
