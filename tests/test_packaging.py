@@ -120,8 +120,7 @@ print(json.dumps({{'n': len(r), 'a_max': float(max(np.abs(r[n]).max() for n in a
     assert rest["a_max"] < 0.01
     assert rest["Fz"] == pytest.approx([-75.0 * G] * 2, rel=5e-5)
 
-    # a two-FMU command without --fmu: both found in the user folder and run (VehicleRide is
-    # the pythonfmu FMU that carries the installed package)
+    # a two-FMU command without --fmu: both found in the user folder and run (both native)
     ride = _run(["seatmodel", "ride", "--out", work / "ride", "--duration", "8",
                  "--road-class", "D", "--no-progress", "--workers", "1"], cwd=work, env=env)
     assert f"using {user_dir / 'VehicleRide.fmu'}" in ride.stderr

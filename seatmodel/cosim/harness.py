@@ -44,8 +44,8 @@ Conventions
   goes back to the pool (after ``fmi2Terminate``) only when the run finished without an
   error; after any failure it is freed, and the next run instantiates a new one. This is
   sound for FMUs whose ``fmi2Reset`` restores the state of a new instance (SeatedHuman:
-  tests/fmu, bit-exact; VehicleRide: the bridge's reset builds a new slave object; both
-  checked against fresh instances in tests/cosim/test_pool.py).
+  tests/fmu, bit-exact; VehicleRide: its native reset builds its model anew from the start
+  values; both checked against fresh instances in tests/cosim/test_pool.py).
 """
 
 from __future__ import annotations

@@ -88,7 +88,7 @@ def test_failed_runs_free_their_instance_and_the_next_run_is_right(occupant, fre
 
 
 def test_ride_instances_are_reused_with_the_bits_of_new_ones(project_fmus):
-    """VehicleRide (pythonfmu through the bridge: fmi2Reset makes a new slave object) and
+    """VehicleRide (native: fmi2Reset, then its model made anew from the parameters) and
     SeatedHuman, both reused: a ride after another ride equals the ride on new instances."""
     vehicle, occupant = str(project_fmus["vehicle"]), str(project_fmus["occupant"])
     first = RideCase(road_class="D", speed_m_s=25.0, duration_s=1.0, seed=5, contact_model="FE",

@@ -2,8 +2,8 @@
 
     python simulate_twice.py <SeatedHuman.fmu> <VehicleRide.fmu> <out.npy>
 
-VehicleRide twice, on road classes C then E (so ``seatmodel`` is imported from the first
-extraction, which fmpy deletes when that run ends), then SeatedHuman twice. Saves head.a_z of
+VehicleRide twice, on road classes C then E (the first extraction is deleted by fmpy when
+that run ends), then SeatedHuman twice. Saves head.a_z of
 both SeatedHuman runs, shape (2, n), and seat.a_z of both VehicleRide runs in
 ``<out>.vehicle.npy``. Imports only numpy and fmpy: every ``seatmodel`` comes from the FMUs.
 """
