@@ -2,7 +2,8 @@
 
 :class:`FullCarModel` follows the steppable-model protocol of :mod:`seatmodel.fmu`
 (inputs: the occupant's load on the seat; outputs: the seat mounting point's
-motion) and is packaged as ``VehicleRide.fmu`` by ``fmu_src/VehicleRide.py``.
+motion); ``VehicleRide.fmu`` is its native C counterpart (``fmu_src/vehicle_ride/``), held to
+it by ``tests/fmu/test_vehicle_native.py``.
 """
 
 from seatmodel.vehicles.full_car import (
