@@ -10,7 +10,8 @@ from setuptools import find_namespace_packages, setup
 
 FMU_SRC = {"seatmodel.fmu_src": "fmu_src"}
 FMU_SRC_PACKAGES = ["seatmodel.fmu_src", "seatmodel.fmu_src.native",
-                    "seatmodel.fmu_src.seated_human", "seatmodel.fmu_src.vehicle_ride"]
+                    "seatmodel.fmu_src.seated_human", "seatmodel.fmu_src.vehicle_ride",
+                    "seatmodel.fmu_src.rigid_occupant", "seatmodel.fmu_src.seat_signal"]
 
 setup(
     packages=find_namespace_packages(include=["seatmodel", "seatmodel.*"]) + FMU_SRC_PACKAGES,
@@ -20,5 +21,7 @@ setup(
         "seatmodel.fmu_src.native": ["*.c", "*.h"],
         "seatmodel.fmu_src.seated_human": ["*.c", "*.h"],
         "seatmodel.fmu_src.vehicle_ride": ["*.c", "*.h"],
+        "seatmodel.fmu_src.rigid_occupant": ["*.c"],
+        "seatmodel.fmu_src.seat_signal": ["*.c"],
     },
 )

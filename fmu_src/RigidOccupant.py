@@ -1,92 +1,12 @@
-"""RigidOccupant FMU (FMI 2.0 co-simulation): a rigid point mass sitting on the seat.
+"""RigidOccupant as a pythonfmu slave (thin shell; the FMUs the project builds are native C,
+:func:`seatmodel.fmu.helpers.build_rigid_occupant`). The table and the model live in
+:mod:`seatmodel.fmu.helpers`."""
 
-Same seat interface as ``SeatedHuman.fmu`` (inputs ``seat.a_*``, ``seat.alpha_*``;
-outputs ``seat.F_*``, ``seat.M_*``), so it can replace the occupant for
-comparisons. The mass ``body.mass`` sits rigidly at ``r = (body.pos_x, body.pos_y,
-body.pos_z)`` from the seat reference point. With the seat acceleration ``a``
-(gravity excluded) and angular acceleration ``alpha`` (small motions, centripetal
-terms dropped) the mass accelerates with ``a + alpha x r`` and loads the seat with::
-
-    F = -m (a + alpha x r) - m g e_z        M = r x F   (about the seat reference point)
-
-At rest ``seat.F_z = -m g``. ``body.mass = 0`` gives an empty seat (zero load).
-The response is instantaneous (outputs follow the inputs set before the step).
-"""
-
-from __future__ import annotations
-
-import numpy as np
-
-from seatmodel.fmu.slave_base import ModelSlave
-from seatmodel.interface import G_STANDARD, INPUT_NAMES, UNITS, Variable
-
-LOAD_NAMES = ("seat.F_x", "seat.F_y", "seat.F_z", "seat.M_x", "seat.M_y", "seat.M_z")
-
-RIGID_OCCUPANT_VARIABLES: tuple[Variable, ...] = (
-    tuple(Variable(n, "input", "m/s2" if ".a_" in n else "rad/s2",
-                   f"seat-base {'linear' if '.a_' in n else 'angular'} acceleration, seat "
-                   f"{n[-1]} axis", start=0.0) for n in INPUT_NAMES)
-    + (
-        Variable("body.mass", "parameter", "kg", "rigid occupant mass (0: empty seat)",
-                 variability="fixed", start=75.0, min=0.0, max=500.0),
-        Variable("body.pos_x", "parameter", "m", "mass position from the seat reference "
-                 "point, x (forward)", variability="fixed", start=0.0, min=-2.0, max=2.0),
-        Variable("body.pos_y", "parameter", "m", "mass position from the seat reference "
-                 "point, y (left)", variability="fixed", start=0.0, min=-2.0, max=2.0),
-        Variable("body.pos_z", "parameter", "m", "mass position from the seat reference "
-                 "point, z (up)", variability="fixed", start=0.3, min=-2.0, max=2.0),
-    )
-    + tuple(Variable(n, "output", "N" if ".F_" in n else "N.m",
-                     f"{'force' if '.F_' in n else 'moment'} of the occupant on the seat, seat "
-                     f"{n[-1]} axis" + ("" if ".F_" in n else ", about the seat reference point"))
-            for n in LOAD_NAMES)
+from seatmodel.fmu.helpers import (  # noqa: F401 - re-exported for builders of this script
+    LOAD_NAMES, RIGID_OCCUPANT_UNITS, RIGID_OCCUPANT_VARIABLES, RigidOccupantModel,
+    make_rigid_occupant,
 )
-
-
-class RigidOccupantModel:
-    """Steppable rigid point mass (protocol of :mod:`seatmodel.fmu.slave_base`)."""
-
-    input_names = INPUT_NAMES
-    output_names = LOAD_NAMES
-
-    def __init__(self, mass_kg: float = 75.0, pos_m: tuple[float, float, float] = (0, 0, 0.3)):
-        if not (np.isfinite(mass_kg) and mass_kg >= 0):
-            raise ValueError(f"body.mass must be >= 0 kg, got {mass_kg!r}")
-        self.mass_kg = float(mass_kg)
-        self.r = np.asarray(pos_m, dtype=float)
-        self.reset()
-
-    def reset(self) -> None:
-        self.time = 0.0
-        self._u = np.zeros(6)
-
-    def advance(self, inputs: np.ndarray, dt_s: float) -> None:
-        u = np.asarray(inputs, dtype=float).reshape(-1)
-        if u.shape != (6,) or not np.all(np.isfinite(u)):
-            raise ValueError(f"need 6 finite inputs {INPUT_NAMES}, got {u!r}")
-        if not (np.isfinite(dt_s) and dt_s > 0):
-            raise ValueError(f"dt_s must be finite and > 0, got {dt_s!r}")
-        self._u = u.copy()
-        self.time += dt_s
-
-    def outputs(self) -> np.ndarray:
-        a = self._u[:3] + np.cross(self._u[3:], self.r)
-        f = -self.mass_kg * (a + np.array([0.0, 0.0, G_STANDARD]))
-        return np.concatenate([f, np.cross(self.r, f)])
-
-    def get_state(self) -> bytes:
-        return np.concatenate([[self.time], self._u]).tobytes()
-
-    def set_state(self, state: bytes) -> None:
-        v = np.frombuffer(state, dtype=float)
-        self.time, self._u = float(v[0]), v[1:7].copy()
-
-
-def make_rigid_occupant(parameters: dict, resources_dir: str = "") -> RigidOccupantModel:
-    """Factory from FMU parameter values (``body.mass``, ``body.pos_x/y/z``)."""
-    p = {v.name: v.start for v in RIGID_OCCUPANT_VARIABLES if v.causality == "parameter"}
-    p.update(parameters or {})
-    return RigidOccupantModel(p["body.mass"], (p["body.pos_x"], p["body.pos_y"], p["body.pos_z"]))
+from seatmodel.fmu.slave_base import ModelSlave
 
 
 class RigidOccupant(ModelSlave):
@@ -95,6 +15,3 @@ class RigidOccupant(ModelSlave):
     variables = RIGID_OCCUPANT_VARIABLES
     model_factory = staticmethod(make_rigid_occupant)
     model_description = "rigid point-mass occupant on the seat (SeatedHuman seat interface)"
-
-
-RIGID_OCCUPANT_UNITS = UNITS

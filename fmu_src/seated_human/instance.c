@@ -42,6 +42,9 @@ static const char *const MODE_NAMES[N_MODES] = {"instantiated", "initialization"
 
 typedef struct State State;
 
+/* Room for the inputs: a C array cannot be empty (a model without inputs, SeatSignal). */
+#define N_INPUTS_ALLOC (SM_N_INPUTS > 0 ? SM_N_INPUTS : 1)
+
 typedef struct {
     unsigned magic;
     const SmApi *api; /* the FMI version's names and logger call */
@@ -57,7 +60,7 @@ typedef struct {
     SmLocaleScope scope;  /* what the current call saved (begin, end) */
     Mode mode;
     double start_time;                   /* s; FMU time = start_time + model time */
-    double inputs[SM_N_INPUTS];          /* m/s2, rad/s2 */
+    double inputs[N_INPUTS_ALLOC];       /* the model's inputs (SM_N_INPUTS of them) */
     double params[SM_N_PARAMETERS];      /* current parameter values */
     double model_params[SM_N_PARAMETERS]; /* those of the model (leaving initialization) */
     int has_model;  /* the FMU has a model: from leaving initialization mode on */
@@ -775,8 +778,8 @@ static char *serialize(Inst *w, size_t *size)
     memcpy(buf + 8, head, sizeof head);
     char *p = buf + HEAD_BYTES;
     memcpy(p, &w->start_time, sizeof(double));
-    memcpy(p += sizeof(double), w->inputs, sizeof w->inputs);
-    memcpy(p += sizeof w->inputs, w->params, sizeof w->params);
+    memcpy(p += sizeof(double), w->inputs, sizeof(double) * SM_N_INPUTS);
+    memcpy(p += sizeof(double) * SM_N_INPUTS, w->params, sizeof w->params);
     memcpy(p += sizeof w->params, w->model_params, sizeof w->model_params);
     const int64_t nm64 = (int64_t)nm;
     memcpy(p += sizeof w->model_params, &nm64, sizeof nm64);
@@ -837,7 +840,7 @@ static void restore(Inst *w, const char *data, size_t size)
     }
     w->has_model = (int)head[H_HAS_MODEL];
     w->start_time = book[0];
-    memcpy(w->inputs, book + 1, sizeof w->inputs);
+    memcpy(w->inputs, book + 1, sizeof(double) * SM_N_INPUTS);
     memcpy(w->params, params, sizeof w->params);
     memcpy(w->model_params, model_params, sizeof w->model_params);
     w->mode = (Mode)head[H_MODE];

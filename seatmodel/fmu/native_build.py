@@ -666,7 +666,9 @@ def compile_seated_human_win64(build_dir: Path, *, cc: str = WIN64_CC,
 PLAIN_SHARED = ("instance.c", "platform.c")
 """The model-neutral sources of ``fmu_src/seated_human`` a plain C model's library shares
 (with its FMI version's glue)."""
-PLAIN_MODELS: dict[str, str] = {"VehicleRide": "vehicle_ride/vehicle_ride.c"}
+PLAIN_MODELS: dict[str, str] = {"VehicleRide": "vehicle_ride/vehicle_ride.c",
+                                "RigidOccupant": "rigid_occupant/rigid_occupant.c",
+                                "SeatSignal": "seat_signal/seat_signal.c"}
 """The plain C models (no MuJoCo): model identifier -> its one source file, relative to
 :func:`~seatmodel.paths.fmu_src_dir`."""
 LINUX_SYSTEM_LIBS = re.compile(r"^(libc\.so\.6|libm\.so\.6)$")
@@ -676,6 +678,14 @@ LINUX_SYSTEM_LIBS = re.compile(r"^(libc\.so\.6|libm\.so\.6)$")
 def _plain_config(identifier: str) -> str:
     if identifier == VEHICLE_IDENTIFIER:
         return _vehicle_config_text()
+    if identifier in ("RigidOccupant", "SeatSignal"):
+        from seatmodel.fmu import helpers  # noqa: PLC0415
+        from seatmodel.interface import G_STANDARD  # noqa: PLC0415
+
+        table = (helpers.RIGID_OCCUPANT_VARIABLES if identifier == "RigidOccupant"
+                 else helpers.SEAT_SIGNAL_VARIABLES)
+        extra = [f"#define VR_G {_c_double(G_STANDARD)} /* m/s2 */"]
+        return _plain_config_text(identifier, table, {}, extra, "seatmodel.fmu.helpers")
     raise FmuError(f"no plain C model {identifier!r}; choose from {sorted(PLAIN_MODELS)}")
 
 
