@@ -46,21 +46,12 @@ def test_ecos_matches_reference(project_fmus, tmp_path, ecos_exe):
     inp, ref = _ref("MB_shear")
     names = [n for n in ref.dtype.names if n != "time"]
     # ecos cannot feed an input file into an FMU: the reference input is replayed by the
-    # SeatSignal FMU (fmu_src/SeatSignal.py) connected to SeatedHuman in an SSP
+    # SeatSignal FMU (native, seatmodel.fmu.helpers) connected to SeatedHuman in an SSP
     from seatmodel.cosim.ssp import write_ssp
-    from seatmodel.fmu.builder import build_fmu
+    from seatmodel.fmu.helpers import build_seat_signal
 
-    root = Path(__file__).resolve().parents[1]
-    import importlib.util
-    spec = importlib.util.spec_from_file_location("seat_signal", root / "fmu_src" / "SeatSignal.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    csv_copy = tmp_path / "signal.csv"
-    csv_copy.write_text((REF / "SeatedHuman_MB_shear" / "SeatedHuman_in.csv").read_text())
-    signal_fmu = build_fmu(root / "fmu_src" / "SeatSignal.py", model_identifier="SeatSignal",
-                           variables=mod.SEAT_SIGNAL_VARIABLES, enumerations={},
-                           units=mod.SEAT_SIGNAL_UNITS, out_dir=tmp_path,
-                           project_files=[root / "seatmodel"], resources=[csv_copy])
+    signal_fmu = build_seat_signal(tmp_path, REF / "SeatedHuman_MB_shear" / "SeatedHuman_in.csv",
+                                   platforms=["linux64"])
     ssp = write_ssp(tmp_path / "xcheck.ssp", {"signal": signal_fmu,
                                               "occupant": project_fmus["occupant"]},
                     stop_time=float(ref["time"][-1]))
