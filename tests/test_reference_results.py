@@ -11,7 +11,6 @@ parameters).
 from __future__ import annotations
 
 import subprocess
-from pathlib import Path
 
 import numpy as np
 import pytest
