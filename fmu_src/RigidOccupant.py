@@ -1,5 +1,5 @@
 """RigidOccupant as a pythonfmu slave (thin shell; the FMUs the project builds are native C,
-:func:`seatmodel.fmu.helpers.build_rigid_occupant`). The table and the model live in
+:func:`seatmodel.fmu.helper_fmus.build_rigid_occupant`). The table and the model live in
 :mod:`seatmodel.fmu.helpers`."""
 
 from seatmodel.fmu.helpers import (  # noqa: F401 - re-exported for builders of this script

@@ -1,5 +1,5 @@
 """SeatSignal as a pythonfmu slave (thin shell; the FMUs the project builds are native C,
-:func:`seatmodel.fmu.helpers.build_seat_signal`). The table and the model live in
+:func:`seatmodel.fmu.helper_fmus.build_seat_signal`). The table and the model live in
 :mod:`seatmodel.fmu.helpers`."""
 
 from seatmodel.fmu.helpers import (  # noqa: F401 - re-exported for builders of this script

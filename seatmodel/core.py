@@ -2,11 +2,14 @@
 
 :class:`Core` is one occupant in ``fmu_src/seated_human`` (settling, stepping, step
 splitting, the instability check, the outputs), loaded with ctypes from a shared library
-made of the FMU's model sources without an FMI glue (``core_api.c``). The library is
-compiled on first use with the same compiler flags as the FMU, linked to the libmujoco of
-the installed mujoco package, and kept in the user's cache under a digest of its sources
-(:func:`seatmodel.fmu.native_build.core_sources_digest`); ``SEATMODEL_CORE_LIB=PATH`` names
-a ready library instead.
+made of the FMU's model sources without an FMI glue (``core_api.c``). A wheel
+carries the library, compiled at ``pip install`` (``seatmodel/_core/``, with the MuJoCo
+version and the digest of the sources it was made of); where there is none or it does not
+fit the installed mujoco and sources (an editable install, another MuJoCo), it is compiled on
+first use with the same compiler flags as the FMU, linked to the libmujoco of the installed
+mujoco package, and kept in the user's cache under a digest of its sources
+(:func:`seatmodel.fmu.native_build.core_sources_digest`). ``SEATMODEL_CORE_LIB=PATH`` names a
+ready library instead.
 
 States are the FMU's model states (``sm_model_get_state``: the integration state, the last
 step's sensors and the settled block), so a state moves between the Python API and the FMU
@@ -17,6 +20,7 @@ from __future__ import annotations
 
 import ctypes
 import functools
+import json
 import os
 import warnings
 from pathlib import Path
@@ -25,9 +29,11 @@ import numpy as np
 
 from .errors import SimulationError
 from .interface import INPUT_NAMES, OUTPUT_NAMES, PARAMETERS
-from .paths import cache_dir
+from .paths import cache_dir, package_dir
 
-__all__ = ["Core", "core_library"]
+__all__ = ["Core", "core_library", "write_packaged_core"]
+
+CORE_NAME = "libseatcore.so"
 
 SM_OK, SM_FAILED, SM_UNSTABLE, SM_MUJOCO_ERROR = 0, 1, 2, 3
 _ERR_LEN = 2048
@@ -50,14 +56,41 @@ _SIGNATURES = {  # name: (result, arguments)
 }
 
 
+def _packaged_meta() -> dict:
+    import mujoco
+
+    from .fmu.native_build import core_sources_digest  # noqa: PLC0415 - hashes the sources
+
+    return {"mujoco": mujoco.__version__, "sources_sha256": core_sources_digest()}
+
+
+def write_packaged_core(folder: Path) -> Path:
+    """Compile the core into ``folder`` for a wheel (RPATH to the mujoco package beside
+    seatmodel's), with its metadata; returns the library's path."""
+    from .fmu.native_build import compile_core  # noqa: PLC0415
+
+    folder.mkdir(parents=True, exist_ok=True)
+    so = compile_core(folder / CORE_NAME, rpath="$ORIGIN/../../mujoco")
+    (folder / "core.json").write_text(json.dumps(_packaged_meta(), sort_keys=True) + "\n",
+                                      encoding="utf-8")
+    return so
+
+
 def _library_path() -> Path:
     env = os.environ.get("SEATMODEL_CORE_LIB", "").strip()
     if env:
         return Path(env)
-    from .fmu import native_build  # noqa: PLC0415 - the compiler, only to find or build the core
+    packaged = package_dir() / "_core"
+    try:
+        meta = json.loads((packaged / "core.json").read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        meta = None
+    want = _packaged_meta()
+    if meta == want and (packaged / CORE_NAME).is_file():
+        return packaged / CORE_NAME
+    from .fmu import native_build  # noqa: PLC0415 - the compiler, only to build the core
 
-    digest = native_build.core_sources_digest()
-    path = cache_dir() / "core" / digest[:24] / "libseatcore.so"
+    path = cache_dir() / "core" / want["sources_sha256"][:24] / CORE_NAME
     if not path.is_file():
         path.parent.mkdir(parents=True, exist_ok=True)
         native_build.compile_core(path)

@@ -44,29 +44,18 @@ from .control import ModelTuning
 from .core import Core
 from .errors import SimulationError
 from .interface import INPUT_LIMIT, INPUT_NAMES, OUTPUT_NAMES
-from .names import BASE_JOINT, OCCUPANT_JOINT, SETPOINT_PREFIXES  # noqa: F401 - config.h's
 from .outputs import OutputMap, OutputProgram, restraint_actuators, restraint_arms  # noqa: F401
 from .parametric import at_defaults, parametric_model
 from .paths import settled_cache_dir  # the cache's folder (seatmodel.paths), importable here
+from .runtime import DISPLACEMENT_LIMIT_M, SENSOR_LIMIT, SETTLE_S  # noqa: F401 - re-exported
 from .scene import build_scene
 
 __all__ = ["DISPLACEMENT_LIMIT_M", "Result", "SENSOR_LIMIT", "SETTLE_S", "Simulator",
            "run_from_rest", "settled_cache_dir", "settled_key", "simulate"]
 
-SETTLE_S = 12.0
-"""Simulated settling time before t = 0 (s), before the two seconds with frozen setpoints
-(the C core's ``SM_SETTLE_S``)."""
 SETTLED_CACHE_MAX_FILES = 256
 """Most settled states kept in the cache; the least recently used ones go first."""
 STATE_SPEC = mujoco.mjtState.mjSTATE_INTEGRATION
-SENSOR_LIMIT = 1e6
-"""A model whose state is non-finite, or whose acceleration-stage sensor values (segment
-accelerations in m/s2 and rad/s2, contact forces in N ...) exceed this in magnitude at a
-communication point, is reported unstable (the C core's ``state_ok``)."""
-DISPLACEMENT_LIMIT_M = 1.0
-"""A model whose occupant (its free joint's origin) is farther than this (m) from its place
-at t = 0 relative to the seat base has left the seat: reported unstable too (MuJoCo may keep a
-diverged state finite by discarding a bad acceleration)."""
 
 
 @functools.lru_cache(maxsize=1)

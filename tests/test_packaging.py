@@ -128,3 +128,27 @@ print(json.dumps({{'n': len(r), 'a_max': float(max(np.abs(r[n]).max() for n in a
     with open(work / "ride" / "comfort_feedback.csv", newline="") as fh:
         seat_z = next(r for r in csv.DictReader(fh) if (r["position"], r["axis"]) == ("seat", "z"))
     assert float(seat_z["a_w"]) > 0.05  # the road shakes the seat
+
+
+@pytest.mark.slow
+@pytest.mark.integration
+def test_the_wheel_carries_the_compiled_core_and_the_api_runs_on_it(installed, tmp_path):
+    """pip install compiles the C core into the wheel: the installed API loads that library
+    (nothing compiled into an empty user cache) and simulate runs the default occupant from
+    its shipped settled state, at rest under 1 g (seat.F_z = -m g)."""
+    py, env, work = installed
+    env = dict(env, SEATMODEL_CACHE=str(tmp_path / "cache"))
+    res = _run([py, "-c", """
+import json, numpy as np, seatmodel
+from seatmodel.core import _library_path
+from seatmodel.simulator import Simulator
+sim = Simulator({'contact_model': 'MB_shear', 'body.mass': 75.0})
+r = seatmodel.simulate(np.arange(51) * 1e-3, np.zeros((51, 6)))
+print(json.dumps({'lib': str(_library_path()), 'pkg': seatmodel.__file__,
+                  'origin': sim.settled_origin, 'Fz': float(r['seat.F_z'][-1])}))
+"""], cwd=work, env=env)
+    got = json.loads(res.stdout.strip().splitlines()[-1])
+    assert Path(got["lib"]) == Path(got["pkg"]).parent / "_core" / "libseatcore.so"
+    assert not (tmp_path / "cache" / "core").exists()  # nothing compiled at run time
+    assert got["origin"].endswith("settled state from MB_shear_erect_high.settled")
+    assert got["Fz"] == pytest.approx(-75.0 * G, rel=5e-5)

@@ -47,7 +47,7 @@ def test_ecos_matches_reference(project_fmus, tmp_path, ecos_exe):
     # ecos cannot feed an input file into an FMU: the reference input is replayed by the
     # SeatSignal FMU (native, seatmodel.fmu.helpers) connected to SeatedHuman in an SSP
     from seatmodel.cosim.ssp import write_ssp
-    from seatmodel.fmu.helpers import build_seat_signal
+    from seatmodel.fmu.helper_fmus import build_seat_signal
 
     signal_fmu = build_seat_signal(tmp_path, REF / "SeatedHuman_MB_shear" / "SeatedHuman_in.csv",
                                    platforms=["linux64"])

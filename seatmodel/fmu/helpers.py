@@ -2,8 +2,8 @@
 
 The one source of their FMU variables (value reference = table index) and the reference
 models the native C FMUs (``fmu_src/rigid_occupant/rigid_occupant.c``,
-``fmu_src/seat_signal/seat_signal.c``, built by :func:`build_rigid_occupant` and
-:func:`build_seat_signal`) are tested against (``tests/fmu/test_helpers_native.py``).
+``fmu_src/seat_signal/seat_signal.c``, built by :func:`seatmodel.fmu.helper_fmus.build_rigid_occupant`
+and :func:`~seatmodel.fmu.helper_fmus.build_seat_signal`) are tested against (``tests/fmu/test_helpers_native.py``).
 
 RigidOccupant
 -------------
@@ -43,7 +43,7 @@ from seatmodel.interface import G_STANDARD, INPUT_NAMES, UNITS, Variable
 
 __all__ = ["LOAD_NAMES", "RIGID_OCCUPANT_UNITS", "RIGID_OCCUPANT_VARIABLES",
            "RigidOccupantModel", "SEAT_SIGNAL_UNITS", "SEAT_SIGNAL_VARIABLES", "SignalModel",
-           "build_rigid_occupant", "build_seat_signal", "make_rigid_occupant", "make_signal"]
+           "make_rigid_occupant", "make_signal"]
 
 LOAD_NAMES = ("seat.F_x", "seat.F_y", "seat.F_z", "seat.M_x", "seat.M_y", "seat.M_z")
 
@@ -162,36 +162,3 @@ def make_signal(parameters: dict, resources_dir: str) -> SignalModel:
 
 
 RIGID_OCCUPANT_UNITS = UNITS
-
-
-def build_rigid_occupant(out_dir: Path, *, platforms: Sequence[str] | None = None,
-                         log: Callable[[str], None] | None = None, **meta) -> Path:
-    """Build the native ``out_dir/RigidOccupant.fmu`` (plain C); ``meta``: version, author,
-    license, default_experiment, validate (:func:`seatmodel.fmu.plain.build_plain_fmu`)."""
-    from seatmodel.fmu.plain import build_plain_fmu  # noqa: PLC0415
-
-    return build_plain_fmu("RigidOccupant", out_dir, variables=RIGID_OCCUPANT_VARIABLES,
-                           enumerations={}, units=RIGID_OCCUPANT_UNITS,
-                           description="rigid point-mass occupant on the seat (SeatedHuman "
-                           "seat interface)", output_dependencies={}, platforms=platforms,
-                           log=log, **meta)
-
-
-def build_seat_signal(out_dir: Path, signal_csv: Path, *,
-                      platforms: Sequence[str] | None = None,
-                      log: Callable[[str], None] | None = None, **meta) -> Path:
-    """Build the native ``out_dir/SeatSignal.fmu`` (plain C) replaying ``signal_csv`` (shipped
-    as ``resources/signal.csv``); ``meta`` as for :func:`build_rigid_occupant`."""
-    import shutil  # noqa: PLC0415
-    import tempfile  # noqa: PLC0415
-
-    from seatmodel.fmu.plain import build_plain_fmu  # noqa: PLC0415
-
-    with tempfile.TemporaryDirectory(prefix="seatmodel_signal_") as tmp:
-        csv = Path(tmp) / "signal.csv"
-        shutil.copyfile(signal_csv, csv)
-        return build_plain_fmu("SeatSignal", out_dir, variables=SEAT_SIGNAL_VARIABLES,
-                               enumerations={}, units=SEAT_SIGNAL_UNITS,
-                               description="replay of a seat acceleration record "
-                               "(resources/signal.csv)", resources=[csv],
-                               output_dependencies={}, platforms=platforms, log=log, **meta)

@@ -196,8 +196,8 @@ _TYPES = [
 
 def _config_text() -> str:
     from seatmodel.interface import ENUMERATIONS, SEATED_HUMAN_VARIABLES, SHIPPED_VALUE
-    from seatmodel.simulator import (BASE_JOINT, DISPLACEMENT_LIMIT_M, OCCUPANT_JOINT,
-                                     SENSOR_LIMIT, SETPOINT_PREFIXES, SETTLE_S)
+    from seatmodel.names import BASE_JOINT, OCCUPANT_JOINT, SETPOINT_PREFIXES
+    from seatmodel.runtime import DISPLACEMENT_LIMIT_M, SENSOR_LIMIT, SETTLE_S
     from seatmodel.steps import REMAINDER_MIN, STEP_TOLERANCE
 
     table = SEATED_HUMAN_VARIABLES
@@ -511,11 +511,12 @@ def core_sources_digest() -> str:
     return h.hexdigest()
 
 
-def compile_core(so: Path, *, cc: str = "gcc") -> Path:
+def compile_core(so: Path, *, cc: str = "gcc", rpath: str | None = None) -> Path:
     """Compile the core library of the Python API (:data:`CORE_SOURCES`: the FMU's model
-    without FMI glue) into ``so``, linked to the installed mujoco wheel's libmujoco (RPATH
-    to its folder: the very library the mujoco package has loaded). Raises
-    :class:`FmuError` with the compiler output on failure or any warning."""
+    without FMI glue) into ``so``, linked to the installed mujoco wheel's libmujoco by its
+    soname (the very library the mujoco package loads; RPATH ``rpath``, default that
+    library's folder). Raises :class:`FmuError` with the compiler output on failure or any
+    warning."""
     so = Path(so)
     src = fmu_src_dir() / "seated_human"
     libmujoco, mj_include = _mujoco_paths()
@@ -525,7 +526,7 @@ def compile_core(so: Path, *, cc: str = "gcc") -> Path:
         out = Path(tmp) / so.name
         cmd = [cc, *C_FLAGS, f"-I{include}", f"-I{src}", f"-I{mj_include}", "-o", str(out),
                *(str(src / n) for n in CORE_SOURCES), str(libmujoco), "-lm",
-               "-Wl,--disable-new-dtags", f"-Wl,-rpath,{libmujoco.parent}",
+               "-Wl,--disable-new-dtags", f"-Wl,-rpath,{rpath or libmujoco.parent}",
                "-Wl,--no-undefined", "-Wl,--as-needed"]
         _run(cmd, f"compiling {so.name}")
         os.replace(out, so)

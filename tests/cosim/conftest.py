@@ -13,7 +13,7 @@ import pytest
 def fmus(tmp_path_factory) -> dict[str, Path]:
     """Build VehicleRide.fmu and RigidOccupant.fmu (both native C, validated)."""
     pytest.importorskip("fmpy")
-    from seatmodel.fmu.helpers import build_rigid_occupant
+    from seatmodel.fmu.helper_fmus import build_rigid_occupant
     from seatmodel.fmu.vehicle_ride import build_vehicle_ride
 
     out = tmp_path_factory.mktemp("fmus")

@@ -37,7 +37,7 @@ def helpers_dir(tmp_path_factory, signal_csv) -> dict[str, Path]:
         pytest.skip("gcc not available")
     from fmpy import extract
 
-    from seatmodel.fmu.helpers import build_rigid_occupant, build_seat_signal
+    from seatmodel.fmu.helper_fmus import build_rigid_occupant, build_seat_signal
 
     out = tmp_path_factory.mktemp("helpers")
     fmus = {"RigidOccupant": build_rigid_occupant(out, platforms=["linux64"]),
