@@ -9,8 +9,7 @@ pyproject.toml.
 from setuptools import find_namespace_packages, setup
 
 FMU_SRC = {"seatmodel.fmu_src": "fmu_src"}
-FMU_SRC_PACKAGES = ["seatmodel.fmu_src", "seatmodel.fmu_src.native",
-                    "seatmodel.fmu_src.seated_human", "seatmodel.fmu_src.vehicle_ride",
+FMU_SRC_PACKAGES = ["seatmodel.fmu_src", "seatmodel.fmu_src.seated_human", "seatmodel.fmu_src.vehicle_ride",
                     "seatmodel.fmu_src.rigid_occupant", "seatmodel.fmu_src.seat_signal"]
 
 setup(
@@ -18,7 +17,6 @@ setup(
     package_dir=FMU_SRC,
     package_data={
         "seatmodel": ["data/*.csv", "data/*.json", "data/**/*"],
-        "seatmodel.fmu_src.native": ["*.c", "*.h"],
         "seatmodel.fmu_src.seated_human": ["*.c", "*.h"],
         "seatmodel.fmu_src.vehicle_ride": ["*.c", "*.h"],
         "seatmodel.fmu_src.rigid_occupant": ["*.c"],

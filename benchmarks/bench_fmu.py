@@ -29,6 +29,7 @@ import tempfile
 import time
 from pathlib import Path
 
+import fmpy
 import mujoco
 import numpy as np
 from fmpy import extract, read_model_description
@@ -40,14 +41,14 @@ from seatmodel.simulator import Simulator
 from seatmodel.studies import LabRun
 
 HERE = Path(__file__).resolve().parent
-NATIVE = HERE.parent / "fmu_src" / "native"
+FMI_HEADERS = Path(fmpy.__file__).resolve().parent / "c-code"  # fmi2FunctionTypes.h
 MUJOCO = Path(mujoco.__file__).parent
 
 
 def compile_hosts(out_dir: Path) -> tuple[Path, Path]:
     """Compile ``fmu_c_host.c`` and ``bare_step.c``."""
     host, bare = out_dir / "fmu_c_host", out_dir / "bare_step"
-    subprocess.run(["gcc", "-O2", "-Wall", f"-I{NATIVE}", "-o", str(host),
+    subprocess.run(["gcc", "-O2", "-Wall", f"-I{FMI_HEADERS}", "-o", str(host),
                     str(HERE / "fmu_c_host.c"), "-ldl"], check=True)
     lib = next(MUJOCO.glob("libmujoco.so*"))
     subprocess.run(["gcc", "-O2", "-Wall", f"-I{MUJOCO / 'include'}", "-o", str(bare),

@@ -17,7 +17,55 @@
 #include <string.h>
 #include <time.h>
 
-#include "fmi2_host.h"
+#include <dlfcn.h>
+
+#include "fmi2FunctionTypes.h" /* fmpy's c-code folder (bench_fmu.py passes -I) */
+
+typedef struct {
+    fmi2InstantiateTYPE *fmi2Instantiate;
+    fmi2SetupExperimentTYPE *fmi2SetupExperiment;
+    fmi2EnterInitializationModeTYPE *fmi2EnterInitializationMode;
+    fmi2ExitInitializationModeTYPE *fmi2ExitInitializationMode;
+    fmi2SetIntegerTYPE *fmi2SetInteger;
+    fmi2GetRealTYPE *fmi2GetReal;
+    fmi2SetRealTYPE *fmi2SetReal;
+    fmi2DoStepTYPE *fmi2DoStep;
+    fmi2TerminateTYPE *fmi2Terminate;
+    fmi2FreeInstanceTYPE *fmi2FreeInstance;
+} Fmi2Host;
+
+/* Load <dir>/binaries/linux64/<id>.so and look up the functions; 0 (message on stderr) if
+ * the library or a function is missing. Fills uri with the resources URI for Instantiate. */
+static int fmi2_host_load(Fmi2Host *h, const char *dir, const char *id, char *uri,
+                          size_t uri_len)
+{
+    char path[4096];
+    snprintf(path, sizeof path, "%s/binaries/linux64/%s.so", dir, id);
+    snprintf(uri, uri_len, "file://%s/resources", dir);
+    void *lib = dlopen(path, RTLD_NOW | RTLD_LOCAL);
+    if (!lib) {
+        fprintf(stderr, "dlopen: %s\n", dlerror());
+        return 0;
+    }
+#define FMI2_HOST_SYM(name)                                                                \
+    *(void **)(&h->name) = dlsym(lib, #name);                                              \
+    if (!h->name) {                                                                        \
+        fprintf(stderr, "missing %s\n", #name);                                            \
+        return 0;                                                                          \
+    }
+    FMI2_HOST_SYM(fmi2Instantiate)
+    FMI2_HOST_SYM(fmi2SetupExperiment)
+    FMI2_HOST_SYM(fmi2EnterInitializationMode)
+    FMI2_HOST_SYM(fmi2ExitInitializationMode)
+    FMI2_HOST_SYM(fmi2SetInteger)
+    FMI2_HOST_SYM(fmi2GetReal)
+    FMI2_HOST_SYM(fmi2SetReal)
+    FMI2_HOST_SYM(fmi2DoStep)
+    FMI2_HOST_SYM(fmi2Terminate)
+    FMI2_HOST_SYM(fmi2FreeInstance)
+#undef FMI2_HOST_SYM
+    return 1;
+}
 
 static void logger(fmi2ComponentEnvironment env, fmi2String name, fmi2Status status,
                    fmi2String category, fmi2String message, ...)

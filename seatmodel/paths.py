@@ -37,7 +37,7 @@ def fmu_src_dir() -> Path:
     if root is not None:
         candidates.append(root / "fmu_src")
     for d in candidates:
-        if (d / "seated_human").is_dir() and (d / "native").is_dir():
+        if (d / "seated_human").is_dir() and (d / "vehicle_ride").is_dir():
             return d
     raise FmuError("the FMU sources are missing: looked in "
                    + ", ".join(str(d) for d in candidates)

@@ -22,9 +22,10 @@ def pytest_configure(config):
     as build_fmu.py, inherit it)."""
     import tempfile
 
-    # The installed pythonfmu first: a Python FMU run in-process by the bridge puts its
-    # resources/ (with a pythonfmu copy that is deleted with the FMU) first on sys.path, and a
-    # worker that imported pythonfmu from there could no longer build a Python FMU.
+    # The installed pythonfmu first: a pythonfmu FMU run in-process (the example of
+    # tests/cosim/test_user_python_fmu.py) puts its resources/ (with a pythonfmu copy that is
+    # deleted with the FMU) first on sys.path, and a worker that imported pythonfmu from there
+    # could no longer build a Python FMU.
     import pythonfmu  # noqa: F401
 
     config._seatmodel_calibrated = tempfile.TemporaryDirectory(prefix="seatmodel-calibrated-")

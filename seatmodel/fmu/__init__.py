@@ -1,6 +1,6 @@
-"""FMU infrastructure: pythonfmu slave base, modelDescription writer, FMU builder.
+"""FMU infrastructure: the builders of the native FMUs, the modelDescription writer.
 
-Importing this package is cheap; ``builder`` imports pythonfmu / fmpy lazily.
+Importing this package is cheap; the builders import fmpy lazily.
 """
 
 from seatmodel.fmu.model_description import write_model_description

@@ -43,7 +43,7 @@ from seatmodel.interface import G_STANDARD, INPUT_NAMES, UNITS, Variable
 
 __all__ = ["LOAD_NAMES", "RIGID_OCCUPANT_UNITS", "RIGID_OCCUPANT_VARIABLES",
            "RigidOccupantModel", "SEAT_SIGNAL_UNITS", "SEAT_SIGNAL_VARIABLES", "SignalModel",
-           "build_rigid_occupant", "build_seat_signal", "make_rigid_occupant", "make_signal"]
+           "build_rigid_occupant", "build_seat_signal", "make_rigid_occupant"]
 
 LOAD_NAMES = ("seat.F_x", "seat.F_y", "seat.F_z", "seat.M_x", "seat.M_y", "seat.M_z")
 
@@ -69,7 +69,7 @@ RIGID_OCCUPANT_VARIABLES: tuple[Variable, ...] = (
 
 
 class RigidOccupantModel:
-    """Steppable rigid point mass (protocol of :mod:`seatmodel.fmu.slave_base`)."""
+    """Steppable rigid point mass: the Python reference of the native RigidOccupant."""
 
     input_names = INPUT_NAMES
     output_names = LOAD_NAMES
@@ -99,13 +99,6 @@ class RigidOccupantModel:
         f = -self.mass_kg * (a + np.array([0.0, 0.0, G_STANDARD]))
         return np.concatenate([f, np.cross(self.r, f)])
 
-    def get_state(self) -> bytes:
-        return np.concatenate([[self.time], self._u]).tobytes()
-
-    def set_state(self, state: bytes) -> None:
-        v = np.frombuffer(state, dtype=float)
-        self.time, self._u = float(v[0]), v[1:7].copy()
-
 
 def make_rigid_occupant(parameters: dict, resources_dir: str = "") -> RigidOccupantModel:
     """Factory from FMU parameter values (``body.mass``, ``body.pos_x/y/z``)."""
@@ -124,7 +117,7 @@ SEAT_SIGNAL_UNITS = UNITS
 
 
 class SignalModel:
-    """Steppable replay of a record (protocol of :mod:`seatmodel.fmu.slave_base`)."""
+    """Steppable replay of a record: the Python reference of the native SeatSignal."""
 
     input_names: tuple[str, ...] = ()
     output_names = INPUT_NAMES
@@ -148,17 +141,6 @@ class SignalModel:
 
     def reset(self) -> None:
         self.time = 0.0
-
-    def get_state(self) -> bytes:
-        return np.array([self.time]).tobytes()
-
-    def set_state(self, state: bytes) -> None:
-        self.time = float(np.frombuffer(state, dtype=float)[0])
-
-
-def make_signal(parameters: dict, resources_dir: str) -> SignalModel:
-    return SignalModel(Path(resources_dir) / "signal.csv", float(parameters.get("signal.gain", 1.0)))
-
 
 
 RIGID_OCCUPANT_UNITS = UNITS

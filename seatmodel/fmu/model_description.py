@@ -1,8 +1,8 @@
 """Co-simulation ``modelDescription.xml`` (FMI 2.0, and FMI 3.0 for the native FMU)
 generated from a variable table.
 
-The value reference of a variable is its index in the table, which is what
-:class:`seatmodel.fmu.slave_base.ModelSlave` registers with pythonfmu. Units are given
+The value reference of a variable is its index in the table (the native FMUs' C tables
+are generated from the same table, :mod:`seatmodel.fmu.native_build`). Units are given
 as ``{name: {base unit: exponent}}`` with the base units kg, m, s, A, K, mol, cd, rad.
 :func:`write_model_description` writes FMI 2.0, :func:`write_model_description_fmi3` the
 FMI 3.0 one of the same table (same names, value references, units, starts and ranges; the
@@ -24,7 +24,7 @@ __all__ = ["write_model_description", "write_model_description_fmi3",
            "DEFAULT_CAPABILITIES", "DEFAULT_CAPABILITIES_FMI3", "FMI3_TYPES",
            "LOG_CATEGORIES"]
 
-#: CoSimulation attributes that the pythonfmu slave plus native loader really provide.
+#: CoSimulation attributes that the native FMI 2.0 FMUs really provide.
 DEFAULT_CAPABILITIES: dict[str, bool | int] = {
     "needsExecutionTool": False,
     "canHandleVariableCommunicationStepSize": True,
@@ -59,7 +59,7 @@ DEFAULT_CAPABILITIES_FMI3: dict[str, bool | int] = {
 #: The FMI 3.0 element of each variable kind (Enumerations are Int64 in the API).
 FMI3_TYPES = {"Real": "Float64", "Integer": "Int32", "Enumeration": "Enumeration"}
 
-#: Log categories used by pythonfmu's logger (category name -> description; ``{fmi}``: the
+#: Log categories of the native FMUs' logger (category name -> description; ``{fmi}``: the
 #: FMI version's prefix, fmi2 or fmi3).
 LOG_CATEGORIES: dict[str, str] = {
     "logStatusWarning": "Log messages with {fmi}Warning status.",

@@ -1,6 +1,6 @@
 """The project's FMUs: where their sources are, how to build them, where a built one is found.
 
-The C sources of the FMUs (and the pythonfmu test slaves) live in the checkout's ``fmu_src/``; a wheel ships
+The C sources of the FMUs live in the checkout's ``fmu_src/``; a wheel ships
 them inside the package as ``seatmodel/fmu_src/`` (``setup.py``), so an installed package
 builds the FMUs with no checkout (:func:`build_fmus`, the ``seatmodel build-fmu`` command).
 

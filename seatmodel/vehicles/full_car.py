@@ -290,7 +290,7 @@ def discretise(a: np.ndarray, b: np.ndarray, h: float) -> _Discretisation:
 
 
 class FullCarModel:
-    """Steppable 7-DOF ride model (the ``SteppableModel`` protocol of seatmodel.fmu).
+    """Steppable 7-DOF ride model (the Python reference of the native VehicleRide).
 
     Parameters
     ----------

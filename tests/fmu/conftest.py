@@ -1,11 +1,9 @@
-"""Session fixtures for the FMU infrastructure tests: the toy FMU is built once."""
+"""Session fixtures for the FMU tests: the project's FMUs built once, hosts, instances."""
 
 from __future__ import annotations
 
-import importlib.util
 import shutil
 import subprocess
-import sys
 from ctypes import byref
 from pathlib import Path
 
@@ -17,44 +15,6 @@ from .fmu_runs import Run
 
 REPO = Path(__file__).resolve().parents[2]
 ERROR = 3  # fmi2Error
-SLAVE_SCRIPT = Path(__file__).parent / "slaves" / "ToyOscillator.py"
-NATIVE = REPO / "fmu_src" / "native"
-
-
-def load_toy_module(path: Path = SLAVE_SCRIPT, name: str = "toy_oscillator_under_test"):
-    """Import the toy slave script as a module without touching sys.path."""
-    spec = importlib.util.spec_from_file_location(name, path)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
-def build_toy(out_dir: Path, script: Path = SLAVE_SCRIPT) -> Path:
-    from seatmodel.fmu.builder import build_fmu
-
-    toy = load_toy_module(script, f"toy_{abs(hash(str(script)))}")
-    return build_fmu(script, model_identifier="ToyOscillator", variables=toy.TOY_VARIABLES,
-                     enumerations=toy.TOY_ENUMERATIONS, units=toy.TOY_UNITS,
-                     out_dir=out_dir, project_files=[REPO / "seatmodel"],
-                     description="toy base-excited oscillator",
-                     default_experiment={"startTime": 0.0, "stopTime": 1.0, "stepSize": 0.001})
-
-
-@pytest.fixture(scope="session")
-def toy():
-    return load_toy_module()
-
-
-@pytest.fixture(scope="session")
-def toy_fmu(tmp_path_factory) -> Path:
-    return build_toy(tmp_path_factory.mktemp("toy_fmu"))
-
-
-@pytest.fixture(scope="session")
-def toy_dir(toy_fmu, tmp_path_factory) -> Path:
-    from fmpy import extract
-
-    return Path(extract(str(toy_fmu), str(tmp_path_factory.mktemp("toy_unzipped"))))
 
 
 @pytest.fixture(scope="session")
@@ -79,7 +39,7 @@ def clean_env(**extra: str) -> dict[str, str]:
 
 
 class Instance:
-    """An fmpy FMU2Slave of the toy with a logger that records the FMU's messages."""
+    """An fmpy FMU2Slave with a logger that records the FMU's messages."""
 
     def __init__(self, unzip_dir: Path, name: str = "inst") -> None:
         from fmpy import calloc, free, read_model_description
@@ -129,38 +89,9 @@ class Instance:
     def get(self, *names: str) -> np.ndarray:
         return np.array(self.fmu.getReal([self.vr[n] for n in names]))
 
-    OUT = ("mass.a_z", "seat.F_z", "mass.d_z")
-
-    def run(self, steps, u=0.0) -> np.ndarray:
-        """doStep over ``steps`` (s) with seat.a_z = u; returns outputs after each step."""
-        rows = []
-        for h in steps:
-            self.fmu.setReal([self.vr["seat.a_z"]], [u])
-            self.fmu.doStep(self.t, h)
-            self.t += h
-            rows.append(self.get(*self.OUT))
-        return np.array(rows)
-
     def free(self) -> None:
         self.fmu.terminate()
         self.fmu.freeInstance()
-
-
-@pytest.fixture
-def make_instance(toy_dir):
-    made: list[Instance] = []
-
-    def factory(name: str = "inst", unzip_dir: Path | None = None) -> Instance:
-        inst = Instance(unzip_dir or toy_dir, name)
-        made.append(inst)
-        return inst
-
-    yield factory
-    for inst in made:
-        try:
-            inst.fmu.freeInstance()
-        except Exception:  # noqa: BLE001 - already freed
-            pass
 
 
 # ------------------------------------------------------------------ the real FMUs

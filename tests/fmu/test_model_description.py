@@ -10,7 +10,38 @@ from fmpy import read_model_description
 from fmpy.validation import validate_fmu
 
 from seatmodel.fmu.model_description import write_model_description
-from seatmodel.interface import ENUMERATIONS, SEATED_HUMAN_VARIABLES, UNITS
+from seatmodel.interface import ENUMERATIONS, SEATED_HUMAN_VARIABLES, UNITS, Variable
+
+
+#: A small table with every kind the writer handles (Real, Integer, Enumeration; input,
+#: fixed parameters, outputs) and the units it needs.
+TOY_ENUMERATIONS: dict[str, tuple[tuple[str, str], ...]] = {
+    "DampingLaw": (("viscous", "linear viscous damper with coefficient damping"),
+                   ("undamped", "no damping (damping is ignored)")),
+}
+TOY_UNITS: dict[str, dict[str, int]] = {
+    "m/s2": {"m": 1, "s": -2}, "N": {"kg": 1, "m": 1, "s": -2}, "m": {"m": 1},
+    "kg": {"kg": 1}, "N/m": {"kg": 1, "s": -2}, "N.s/m": {"kg": 1, "s": -1},
+}
+TOY_VARIABLES: tuple[Variable, ...] = (
+    Variable("seat.a_z", "input", "m/s2", "seat-base acceleration, z up", start=0.0),
+    Variable("mass", "parameter", "kg", "oscillating mass", variability="fixed",
+             start=10.0, min=0.1, max=200.0),
+    Variable("stiffness", "parameter", "N/m", "spring stiffness", variability="fixed",
+             start=4000.0, min=0.0, max=1e6),
+    Variable("damping", "parameter", "N.s/m",
+             "damper coefficient (negative: self-excited, unstable)", variability="fixed",
+             start=40.0, min=-1000.0, max=1e5),
+    Variable("damping_law", "parameter", "", "damping law", kind="Enumeration",
+             variability="fixed", start=1, min=1, max=2, declared_type="DampingLaw"),
+    Variable("substeps", "parameter", "", "internal substeps per communication step",
+             kind="Integer", variability="fixed", start=1, min=1, max=100),
+    Variable("initial.d_z", "parameter", "m", "relative displacement at t = 0",
+             variability="fixed", start=0.01, min=-0.1, max=0.1),
+    Variable("mass.a_z", "output", "m/s2", "absolute acceleration of the mass, z up"),
+    Variable("seat.F_z", "output", "N", "force of the mass on the seat, z up, with weight"),
+    Variable("mass.d_z", "output", "m", "displacement of the mass relative to the seat"),
+)
 
 
 def _write(tmp_path: Path, variables, enumerations, units, **kw) -> Path:
@@ -22,16 +53,16 @@ def _write(tmp_path: Path, variables, enumerations, units, **kw) -> Path:
     return tmp_path
 
 
-def test_toy_description_validates_and_declares_everything(tmp_path, toy):
-    d = _write(tmp_path, toy.TOY_VARIABLES, toy.TOY_ENUMERATIONS, toy.TOY_UNITS)
+def test_toy_description_validates_and_declares_everything(tmp_path):
+    d = _write(tmp_path, TOY_VARIABLES, TOY_ENUMERATIONS, TOY_UNITS)
     assert validate_fmu(str(d)) == []
     md = read_model_description(str(d))
-    assert [v.name for v in md.modelVariables] == [v.name for v in toy.TOY_VARIABLES]
-    assert [v.valueReference for v in md.modelVariables] == list(range(len(toy.TOY_VARIABLES)))
+    assert [v.name for v in md.modelVariables] == [v.name for v in TOY_VARIABLES]
+    assert [v.valueReference for v in md.modelVariables] == list(range(len(TOY_VARIABLES)))
     units = {u.name: u for u in md.unitDefinitions}
     assert units["N"].baseUnit.kg == 1 and units["N"].baseUnit.m == 1
     assert units["N"].baseUnit.s == -2
-    for v, row in zip(md.modelVariables, toy.TOY_VARIABLES):
+    for v, row in zip(md.modelVariables, TOY_VARIABLES):
         assert v.description == row.description
         assert v.variability == row.variability
         if row.kind == "Real":
@@ -74,10 +105,10 @@ def test_seated_human_table_validates(tmp_path):
     (2, {"name": "mass"}, "duplicate variable names: mass"),
     (5, {"variability": "continuous", "causality": "input"}, "cannot be continuous"),
 ])
-def test_invalid_tables_are_rejected_with_the_problem_named(toy, index, changes, match):
-    rows = list(toy.TOY_VARIABLES)
+def test_invalid_tables_are_rejected_with_the_problem_named(index, changes, match):
+    rows = list(TOY_VARIABLES)
     rows[index] = replace(rows[index], **changes)
     with pytest.raises(ValueError, match=match):
-        write_model_description(rows, toy.TOY_ENUMERATIONS, toy.TOY_UNITS,
+        write_model_description(rows, TOY_ENUMERATIONS, TOY_UNITS,
                                 model_identifier="Toy", model_name="Toy", description="t",
                                 guid="{x}")
