@@ -429,8 +429,8 @@ def build_parser() -> argparse.ArgumentParser:
     _common(p, duration=False)
     p.set_defaults(func=cmd_sweep)
 
-    p = sub.add_parser("build-fmu", help="build SeatedHuman.fmu (native) and VehicleRide.fmu "
-                       "(pythonfmu) from the installed package (about a minute)",
+    p = sub.add_parser("build-fmu", help="build SeatedHuman.fmu and VehicleRide.fmu (both native) "
+                       "from the installed package (about a minute)",
                        description="Build and validate SeatedHuman.fmu and VehicleRide.fmu. "
                        "Commands that run an FMU look for them, without --fmu, in: "
                        f"{search}. Needs gcc and binutils; with mingw-w64, SeatedHuman.fmu "
