@@ -70,17 +70,14 @@ def couple(human_fmu: str | Path, player_fmu: str | Path, stop_time: float, *,
                       parameters={"human": {"contact_model": contact_model}},
                       auto_connect=True, method="jacobi") as sim:
         res = sim.run(stop_time)
-    if show_plot:
+    if show_plot:  # seat-to-head vertical transmissibility of the coupled run
         import matplotlib.pyplot as plt
 
-        fig, ax = plt.subplots(2, 1, sharex=True)
-        ax[0].plot(res["time"], res["player.seat.a_z"], label="seat")
-        ax[0].plot(res["time"], res["human.head.a_z"], label="head")
-        ax[0].set_ylabel("a_z (m/s2)")
-        ax[0].legend()
-        ax[1].plot(res["time"], res["human.seat.F_z"])
-        ax[1].set_ylabel("seat F_z (N)")
-        ax[1].set_xlabel("time (s)")
+        from seatmodel.analysis import transmissibility
+        from seatmodel.plotting import plot_transmissibility
+
+        curve = transmissibility(res["player.seat.a_z"], res["human.head.a_z"], 1 / step_size)
+        plot_transmissibility({"head.a_z / seat.a_z": curve})
         plt.show()
     return res
 
