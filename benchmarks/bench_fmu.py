@@ -10,6 +10,9 @@ Per contact model:
   and the same controls, with no FMI, outputs or checks (the baseline);
 - ``fmpy raw``: the same loop through fmpy's FMU2Slave raw ``fmi2*`` functions, arrays
   built once (a Python master that cares about speed);
+- ``simulate``: ``seatmodel.simulate`` of the same record (the Python API on the FMU's own C
+  core), per step as (long run - short run) / (extra steps), so that start-up cancels;
+  ``sim/C`` is its ratio to the C host;
 - ``init``: fmi2Instantiate to fmi2ExitInitializationMode in the C host, for the default
   occupant (shipped settled state) and for a 90 kg one (settled in the binary), also as a
   multiple of 1,000 communication steps.
@@ -112,6 +115,27 @@ def fmpy_raw_us(unzip_dir: str, contact_model: str, acc: np.ndarray) -> float:
     return us
 
 
+def simulate_us(contact_model: str, acc: np.ndarray, repeat: int) -> float:
+    """``seatmodel.simulate`` per 1 ms step: (long - short run) / extra steps, best of
+    ``repeat``."""
+    from seatmodel.simulator import simulate
+
+    n = acc.shape[0] + 1
+    t = np.arange(n) * 1e-3
+    u = np.vstack([acc, acc[-1:]])
+    n_short = min(2001, n // 4)
+    simulate(t[:n_short], u[:n_short], contact_model)  # the model files and core, once
+    best = np.inf
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        simulate(t, u, contact_model)
+        t1 = time.perf_counter()
+        simulate(t[:n_short], u[:n_short], contact_model)
+        t2 = time.perf_counter()
+        best = min(best, ((t1 - t0) - (t2 - t1)) / (n - n_short) * 1e6)
+    return best
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--fmu", default="build/fmu/SeatedHuman.fmu")
@@ -126,8 +150,8 @@ def main(argv: list[str] | None = None) -> int:
     print(f"{args.seconds:g} s of 0.3 m/s2 rms vertical input at 1 ms communication steps; "
           f"minimum of {args.repeat} runs; us per step (real-time factor)")
     print(f"{'model':12s} {'bare mj_step':>14s} {'C host':>14s} {'C/bare':>7s} "
-          f"{'fmpy raw':>14s} {'init default':>13s} {'init 90 kg':>11s} "
-          f"{'init/1000 steps':>16s}")
+          f"{'simulate':>14s} {'sim/C':>6s} {'fmpy raw':>14s} {'init default':>13s} "
+          f"{'init 90 kg':>11s} {'init/1000 steps':>16s}")
     with tempfile.TemporaryDirectory() as tmp:
         work = Path(tmp)
         host, bare = compile_hosts(work)
@@ -144,12 +168,14 @@ def main(argv: list[str] | None = None) -> int:
                              for _ in range(args.repeat))
             base = min(bare_us(bare, cm, inputs, n, work) for _ in range(args.repeat))
             raw = min(fmpy_raw_us(unzip_dir, cm, acc) for _ in range(args.repeat))
+            sim = simulate_us(cm, acc, args.repeat)
 
             def cell(us: float) -> str:
                 return f"{us:6.1f} ({1e3 / us:4.1f})"
 
             print(f"{cm:12s} {cell(base):>14s} {cell(host_us):>14s} {host_us / base:7.2f} "
-                  f"{cell(raw):>14s} {init_default / 1e3:10.1f} ms {init_other / 1e3:8.0f} ms "
+                  f"{cell(sim):>14s} {sim / host_us:6.2f} {cell(raw):>14s} "
+                  f"{init_default / 1e3:10.1f} ms {init_other / 1e3:8.0f} ms "
                   f"{init_default / (1000 * host_us):16.2f}")
     return 0
 
