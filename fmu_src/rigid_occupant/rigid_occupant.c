@@ -56,18 +56,6 @@ SmModel *sm_model_new(const char *resources, const double *params, const SmLog *
     return sm;
 }
 
-SmModel *sm_model_from_state(const char *resources, const double *params, const void *state,
-                             size_t size, const SmLog *log, char *err, size_t n_err, int *code)
-{
-    SmModel *sm = sm_model_new(resources, params, log, err, n_err, code);
-    if (sm && sm_model_set_state(sm, state, size, log, err, n_err) != SM_OK) {
-        *code = SM_FAILED;
-        sm_model_free(sm);
-        return NULL;
-    }
-    return sm;
-}
-
 void sm_model_free(SmModel *sm) { free(sm); }
 const double *sm_model_params(const SmModel *sm) { return sm->params; }
 const char *sm_model_origin(const SmModel *sm)

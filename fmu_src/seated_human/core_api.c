@@ -56,9 +56,11 @@ SM_EXPORT int smc_n_outputs(void) { return SM_N_OUTPUTS; }
 SM_EXPORT int smc_n_parameters(void) { return SM_N_PARAMETERS; }
 SM_EXPORT const char *smc_mujoco_version(void) { return sm_mujoco_version(); }
 
-/* sm_model_new (state NULL) or sm_model_from_state. NULL on failure (err, *code). */
-SM_EXPORT void *smc_new(const char *resources, const double *params, const void *state,
-                        size_t size, char *err, size_t n_err, int *code)
+/* A core holding `sm` (NULL: failed, freed); sm made by `make` in the C locale. */
+typedef SmModel *(*MakeFn)(const void *args, const SmLog *log, char *err, size_t n_err,
+                           int *code);
+
+static void *core_of(MakeFn make, const void *args, char *err, size_t n_err, int *code)
 {
     Core *c = core_new();
     if (!c) {
@@ -68,8 +70,7 @@ SM_EXPORT void *smc_new(const char *resources, const double *params, const void 
     }
     SmLog log = log_of(c);
     ENTER(c);
-    c->sm = state ? sm_model_from_state(resources, params, state, size, &log, err, n_err, code)
-                  : sm_model_new(resources, params, &log, err, n_err, code);
+    c->sm = make(args, &log, err, n_err, code);
     LEAVE(c);
     if (!c->sm) {
         core_free(c);
@@ -78,26 +79,46 @@ SM_EXPORT void *smc_new(const char *resources, const double *params, const void 
     return c;
 }
 
+typedef struct {
+    const char *resources, *name, *xml, *out_text;
+    const double *params;
+    const void *state;
+    size_t size;
+} MakeArgs;
+
+static SmModel *make_from_params(const void *args, const SmLog *log, char *err, size_t n_err,
+                                 int *code)
+{
+    const MakeArgs *a = args;
+    return a->state ? sm_model_from_state(a->resources, a->params, a->state, a->size, log, err,
+                                          n_err, code)
+                    : sm_model_new(a->resources, a->params, log, err, n_err, code);
+}
+
+static SmModel *make_from_text(const void *args, const SmLog *log, char *err, size_t n_err,
+                               int *code)
+{
+    const MakeArgs *a = args;
+    return sm_model_from_text(a->name, a->xml, a->out_text, a->state, a->size, log, err, n_err,
+                              code);
+}
+
+/* sm_model_new (state NULL) or sm_model_from_state. NULL on failure (err, *code). */
+SM_EXPORT void *smc_new(const char *resources, const double *params, const void *state,
+                        size_t size, char *err, size_t n_err, int *code)
+{
+    const MakeArgs a = {.resources = resources, .params = params, .state = state, .size = size};
+    return core_of(make_from_params, &a, err, n_err, code);
+}
+
 /* sm_model_from_text. NULL on failure (err, *code). */
 SM_EXPORT void *smc_from_text(const char *name, const char *xml, const char *out_text,
                               const void *state, size_t size, char *err, size_t n_err,
                               int *code)
 {
-    Core *c = core_new();
-    if (!c) {
-        snprintf(err, n_err, "out of memory");
-        *code = SM_FAILED;
-        return NULL;
-    }
-    SmLog log = log_of(c);
-    ENTER(c);
-    c->sm = sm_model_from_text(name, xml, out_text, state, size, &log, err, n_err, code);
-    LEAVE(c);
-    if (!c->sm) {
-        core_free(c);
-        return NULL;
-    }
-    return c;
+    const MakeArgs a = {.name = name, .xml = xml, .out_text = out_text, .state = state,
+                        .size = size};
+    return core_of(make_from_text, &a, err, n_err, code);
 }
 
 /* sm_model_text; free the result with smc_free_text. */

@@ -1051,3 +1051,19 @@ SM_EXPORT int seatmodel_provoke_mujoco_error(void *c)
     return end(w, SM_STATUS_OK);
 }
 #endif /* SM_USES_MUJOCO */
+
+#if !SM_USES_MUJOCO
+/* A plain C model (no settled block to carry over) restores from a state by being built
+ * anew for its parameters and given the state: the same for every plain model. */
+SmModel *sm_model_from_state(const char *resources, const double *params, const void *state,
+                             size_t size, const SmLog *log, char *err, size_t n_err, int *code)
+{
+    SmModel *sm = sm_model_new(resources, params, log, err, n_err, code);
+    if (sm && sm_model_set_state(sm, state, size, log, err, n_err) != SM_OK) {
+        *code = SM_FAILED;
+        sm_model_free(sm);
+        return NULL;
+    }
+    return sm;
+}
+#endif

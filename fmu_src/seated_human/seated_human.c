@@ -1074,29 +1074,32 @@ static SmModel *finish(SmModel *sm, int texts_ok, const char *state, size_t stat
     return sm;
 }
 
-static SmModel *build(const char *resources, const double *params, const char *state,
-                      size_t state_size, const SmLog *log, char *err, size_t n_err, int *code)
+/* A model not yet compiled, for `params` from <resources>/models; NULL if out of memory. */
+static SmModel *blank(const char *resources, const double *params, char *err, size_t n_err)
 {
     SmModel *sm = calloc(1, sizeof *sm);
-    *code = SM_FAILED;
     if (!sm) {
         snprintf(err, n_err, "out of memory");
         return NULL;
     }
     memcpy(sm->params, params, sizeof sm->params);
     snprintf(sm->dir, sizeof sm->dir, "%s/models", resources);
+    return sm;
+}
+
+static SmModel *build(const char *resources, const double *params, const char *state,
+                      size_t state_size, const SmLog *log, char *err, size_t n_err, int *code)
+{
+    *code = SM_FAILED;
+    SmModel *sm = blank(resources, params, err, n_err);
+    if (!sm) return NULL;
     return finish(sm, load_texts(sm, err, n_err), state, state_size, log, err, n_err, code);
 }
 
 char *sm_model_text(const char *resources, const double *params, char *err, size_t n_err)
 {
-    SmModel *sm = calloc(1, sizeof *sm);
-    if (!sm) {
-        snprintf(err, n_err, "out of memory");
-        return NULL;
-    }
-    memcpy(sm->params, params, sizeof sm->params);
-    snprintf(sm->dir, sizeof sm->dir, "%s/models", resources);
+    SmModel *sm = blank(resources, params, err, n_err);
+    if (!sm) return NULL;
     char *xml = NULL;
     if (load_texts(sm, err, n_err)) {
         xml = sm->xml;
