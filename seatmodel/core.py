@@ -51,6 +51,7 @@ _SIGNATURES = {  # name: (result, arguments)
     "smc_get_state": (ctypes.c_int, [_P, _P, _SZ, _P, _SZ]),
     "smc_set_state": (ctypes.c_int, [_P, _P, _SZ, _P, _SZ]),
     "smc_outputs": (None, [_P, _DP]),
+    "smc_check_inputs": (ctypes.c_int, [ctypes.c_longlong, _DP, _P, _SZ]),
     "smc_run": (ctypes.c_int, [_P, ctypes.c_longlong, _DP, _D, _DP,
                                ctypes.POINTER(ctypes.c_longlong), _P, _SZ]),
 }
@@ -223,11 +224,21 @@ class Core:
         self._lib.smc_outputs(self._h, _doubles(self._outputs))
         return self._outputs.copy()
 
+    @staticmethod
+    def check_inputs(inputs: np.ndarray) -> None:
+        """Raise ``ValueError`` with the FMU's words for the first non-finite or out-of-range
+        value of an input record (n, 6): ``sample k: input 'seat.a_x' ...``."""
+        u = np.ascontiguousarray(inputs, dtype=float)
+        err = ctypes.create_string_buffer(_ERR_LEN)
+        if core_library().smc_check_inputs(len(u), _doubles(u), err, _ERR_LEN) != SM_OK:
+            raise ValueError(err.value.decode(errors="replace"))
+
     def run(self, inputs: np.ndarray, dt_s: float, outputs: np.ndarray | None = None) -> int:
         """Hold each row of ``inputs`` (n, 6) for ``dt_s`` s in turn, writing the outputs
         after each step into ``outputs`` (n, len(OUTPUT_NAMES)) if given. Returns the
-        number of steps done; raises :class:`SimulationError` when a step fails (the
-        outputs of the steps done, the failing unstable one included, are written)."""
+        number of steps done; raises ``ValueError`` for a bad input row (before its step)
+        and :class:`SimulationError` when a step fails (the outputs of the steps done, the
+        failing unstable one included, are written)."""
         u = np.ascontiguousarray(inputs, dtype=float)
         if u.ndim != 2 or u.shape[1] != len(INPUT_NAMES):
             raise ValueError(f"inputs must be (n, {len(INPUT_NAMES)}), got {u.shape}")
@@ -239,5 +250,8 @@ class Core:
         rc = self._lib.smc_run(self._h, len(u), _doubles(u), float(dt_s),
                                _doubles(outputs) if outputs is not None else None,
                                ctypes.byref(done), self._err, _ERR_LEN)
+        if rc == SM_FAILED and self._err.value.startswith(b"sample "):
+            self._warn()
+            raise ValueError(self._err.value.decode(errors="replace"))
         self._check(rc)
         return int(done.value)

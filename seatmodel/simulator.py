@@ -43,7 +43,7 @@ from .config import ModelConfig, model_config
 from .control import ModelTuning
 from .core import Core
 from .errors import SimulationError
-from .interface import INPUT_LIMIT, INPUT_NAMES, OUTPUT_NAMES
+from .interface import INPUT_NAMES, OUTPUT_NAMES
 from .outputs import OutputMap, OutputProgram, restraint_actuators, restraint_arms  # noqa: F401
 from .parametric import at_defaults, parametric_model
 from .paths import settled_cache_dir  # the cache's folder (seatmodel.paths), importable here
@@ -249,23 +249,20 @@ class Simulator:
 
         Advances by whole physics steps plus one shorter last step, so that the model
         time moves by exactly ``dt_s``. Raises ``ValueError`` for non-finite inputs, inputs
-        beyond :data:`~seatmodel.interface.INPUT_LIMIT` or a non-positive step,
+        beyond :data:`~seatmodel.interface.INPUT_LIMIT` (the core's check and words, as the
+        FMU's) or a non-positive step (nothing is stepped then),
         :class:`SimulationError` when the physics becomes invalid.
         """
         u = np.asarray(inputs, dtype=float).reshape(-1)
         if u.shape != (6,):
             raise ValueError(f"inputs must have 6 values ({', '.join(INPUT_NAMES)}), "
                              f"got {np.shape(inputs)}")
-        bad = [n for n, v in zip(INPUT_NAMES, u) if not math.isfinite(v)]
-        if bad:
-            raise ValueError(f"non-finite input {', '.join(bad)}")
-        bad = [f"{n} = {float(v)!r}" for n, v in zip(INPUT_NAMES, u) if abs(v) > INPUT_LIMIT]
-        if bad:
-            raise ValueError(f"input {', '.join(bad)} outside [-{INPUT_LIMIT:g}, "
-                             f"{INPUT_LIMIT:g}] (m/s2, rad/s2)")
         if not (math.isfinite(dt_s) and dt_s > 0.0):
             raise ValueError(f"step size must be positive and finite, got {dt_s}")
-        self._core.run(u[None], dt_s)
+        try:
+            self._core.run(u[None], dt_s)  # the core checks the values, in the FMU's words
+        except ValueError as exc:
+            raise ValueError(str(exc).removeprefix("sample 0: ")) from None
 
     def outputs(self) -> np.ndarray:
         """Current contract outputs, in :data:`OUTPUT_NAMES` order."""
@@ -340,17 +337,7 @@ def _check_acc(seat_acc: np.ndarray) -> None:
     if seat_acc.ndim != 2 or seat_acc.shape[1] != 6:
         raise ValueError(f"seat_acc must have 6 columns ({', '.join(INPUT_NAMES)}); got "
                          f"{seat_acc.shape}")
-    bad = ~np.isfinite(seat_acc)
-    if bad.any():
-        row, col = np.argwhere(bad)[0]
-        raise ValueError(f"seat_acc contains NaN or Inf (first at sample {row}, column "
-                         f"{INPUT_NAMES[col]}; {int(bad.sum())} values in all)")
-    big = np.abs(seat_acc) > INPUT_LIMIT
-    if big.any():
-        row, col = np.argwhere(big)[0]
-        raise ValueError(f"seat_acc has values outside [-{INPUT_LIMIT:g}, {INPUT_LIMIT:g}] "
-                         f"(m/s2, rad/s2; first at sample {row}, column {INPUT_NAMES[col]}: "
-                         f"{float(seat_acc[row, col])!r})")
+    Core.check_inputs(seat_acc)  # values: the core's check, in the FMU's words
 
 
 def simulate(time, seat_acc, contact_model: str = "MB_shear",

@@ -179,12 +179,15 @@ def test_state_round_trip_is_bit_exact():
 
 
 @pytest.mark.parametrize("bad,match", [
-    (lambda a: a.__setitem__((5, 2), np.nan), "NaN"),
-    (lambda a: a.__setitem__((7, 0), np.inf), "Inf"),
-    (lambda a: a.__setitem__((9, 4), -1000.5), r"outside \[-1000, 1000\].*sample 9, column "
-                                                r"seat.alpha_y"),
+    (lambda a: a.__setitem__((5, 2), np.nan),
+     r"^sample 5: input 'seat.a_z' set to non-finite value nan$"),
+    (lambda a: a.__setitem__((7, 0), np.inf), "sample 7: input 'seat.a_x' .* value inf"),
+    (lambda a: a.__setitem__((9, 4), -1000.5),
+     r"^sample 9: input 'seat.alpha_y' = -1000.5 rad/s2 is outside \[-1000.0, 1000.0\]$"),
 ])
 def test_bad_input_values(bad, match):
+    """The core's check, in the FMU's words (fmi2SetReal's message without "value
+    rejected"), with the record's sample."""
     t = np.arange(100) / FS
     acc = np.zeros((100, 6))
     bad(acc)
@@ -205,12 +208,15 @@ def test_bad_input_shapes_and_names():
     with pytest.raises(ValueError, match="uniformly"):
         simulate(np.r_[t[:50], t[50:] * 1.01], np.zeros((100, 6)))
     sim = Simulator()
-    with pytest.raises(ValueError, match="seat.a_y"):
+    before = sim.get_state()
+    with pytest.raises(ValueError, match="^input 'seat.a_y' set to non-finite value nan$"):
         sim.advance([0, math.nan, 0, 0, 0, 0], 1e-3)
     with pytest.raises(ValueError, match="step size"):
         sim.advance(np.zeros(6), 0.0)
-    with pytest.raises(ValueError, match=r"seat.a_x = 2000.0 outside \[-1000, 1000\]"):
+    with pytest.raises(ValueError, match=r"^input 'seat.a_x' = 2000.0 m/s2 is outside "
+                                         r"\[-1000.0, 1000.0\]$"):
         sim.advance([2000.0, 0, 0, 0, 0, 0], 1e-3)
+    assert sim.get_state() == before and sim.time == 0.0  # nothing stepped, nothing lost
     sim.advance([1000.0, 0, 0, 0, 0, 0], 1e-3)  # the limit itself is accepted
 
 

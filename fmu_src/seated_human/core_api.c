@@ -11,6 +11,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "checks.h"
 #include "model.h"
 #include "platform.h"
 
@@ -184,8 +185,33 @@ SM_EXPORT int smc_set_state(void *core, const void *buf, size_t size, char *err,
 /* The SM_N_OUTPUTS outputs of the current state. */
 SM_EXPORT void smc_outputs(void *core, double *out) { sm_model_outputs(((Core *)core)->sm, out); }
 
-/* n communication steps of dt s: step k holds inputs[6 k .. 6 k + 5]; after it, the outputs
- * go to outputs[SM_N_OUTPUTS k ...] (outputs may be NULL). *done: steps completed (a step
+/* The input variable at position i of the input array. */
+static const SmVariable *input_variable(int i)
+{
+    for (int vr = 0; vr < SM_N_VARIABLES; ++vr)
+        if (SM_VARIABLES[vr].causality == SM_INPUT && SM_VARIABLES[vr].pos == i)
+            return &SM_VARIABLES[vr];
+    return NULL;
+}
+
+/* The first problem of an input record (n rows of SM_N_INPUTS) as the FMU words it:
+ * SM_FAILED and "sample k: <problem>" in err, else SM_OK. */
+SM_EXPORT int smc_check_inputs(long long n, const double *inputs, char *err, size_t n_err)
+{
+    char problem[256];
+    for (long long k = 0; k < n; ++k)
+        for (int i = 0; i < SM_N_INPUTS; ++i)
+            if (sm_input_problem(input_variable(i), inputs[SM_N_INPUTS * k + i], problem,
+                                 sizeof problem)) {
+                snprintf(err, n_err, "sample %lld: %s", k, problem);
+                return SM_FAILED;
+            }
+    return SM_OK;
+}
+
+/* n communication steps of dt s: step k holds inputs[6 k .. 6 k + 5] (checked first, as
+ * smc_check_inputs: a bad row is SM_FAILED before its step); after it, the outputs go to
+ * outputs[SM_N_OUTPUTS k ...] (outputs may be NULL). *done: steps completed (a step
  * that returns SM_UNSTABLE counts: its state is advanced and its outputs written). Stops
  * at the first step that does not return SM_OK and returns its code. */
 SM_EXPORT int smc_run(void *core, long long n, const double *inputs, double dt, double *outputs,
@@ -197,6 +223,13 @@ SM_EXPORT int smc_run(void *core, long long n, const double *inputs, double dt, 
     long long k = 0;
     ENTER(c);
     while (k < n) {
+        rc = smc_check_inputs(1, inputs + SM_N_INPUTS * k, err, n_err);
+        if (rc != SM_OK) {
+            char problem[SM_ERR_LEN];
+            snprintf(problem, sizeof problem, "%s", err + strlen("sample 0: "));
+            snprintf(err, n_err, "sample %lld: %s", k, problem);
+            break;
+        }
         rc = sm_model_step(c->sm, inputs + SM_N_INPUTS * k, dt, &log, err, n_err);
         if (rc != SM_OK && rc != SM_UNSTABLE) break;
         if (outputs) sm_model_outputs(c->sm, outputs + (size_t)SM_N_OUTPUTS * (size_t)k);

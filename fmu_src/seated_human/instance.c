@@ -27,6 +27,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "checks.h"
 #include "instance.h"
 #include "model.h"
 #include "platform.h"
@@ -81,72 +82,6 @@ struct State {
 };
 
 /* ==================================================================== messages */
-/* Python's repr() of a float: shortest round-trip digits, fixed notation for decimal
- * exponents -4 < e <= 16 with at least one digit after the point, else d.ddde+XX. */
-typedef struct { char s[48]; } Num;
-
-static Num py_repr(double x)
-{
-    Num r;
-    if (isnan(x) || isinf(x) || x == 0.0) {
-        snprintf(r.s, sizeof r.s, "%s", isnan(x) ? "nan" : isinf(x) ? (x < 0 ? "-inf" : "inf")
-                                                          : signbit(x) ? "-0.0" : "0.0");
-        return r;
-    }
-    char e[40], digits[24];
-    for (int p = 1; p <= 17; ++p) {
-        sm_fmt(e, sizeof e, "%.*e", p - 1, x);
-        if (sm_strtod(e, NULL) == x) break;
-    }
-    const char *q = e + (e[0] == '-');
-    int nd = 0;
-    for (; *q && *q != 'e'; ++q)
-        if (*q != '.') digits[nd++] = *q;
-    while (nd > 1 && digits[nd - 1] == '0') --nd;
-    const int exp10 = atoi(q + 1), decpt = exp10 + 1;
-    char *o = r.s;
-    if (x < 0) *o++ = '-';
-    if (decpt > -4 && decpt <= 16) {
-        if (decpt <= 0) {
-            o += sprintf(o, "0.");
-            for (int i = 0; i < -decpt; ++i) *o++ = '0';
-            memcpy(o, digits, (size_t)nd);
-            o += nd;
-        } else if (decpt >= nd) {
-            memcpy(o, digits, (size_t)nd);
-            o += nd;
-            for (int i = nd; i < decpt; ++i) *o++ = '0';
-            o += sprintf(o, ".0");
-        } else {
-            memcpy(o, digits, (size_t)decpt);
-            o += decpt;
-            *o++ = '.';
-            memcpy(o, digits + decpt, (size_t)(nd - decpt));
-            o += nd - decpt;
-        }
-        *o = 0;
-    } else {
-        *o++ = digits[0];
-        if (nd > 1) {
-            *o++ = '.';
-            memcpy(o, digits + 1, (size_t)(nd - 1));
-            o += nd - 1;
-        }
-        sprintf(o, "e%c%02d", exp10 < 0 ? '-' : '+', exp10 < 0 ? -exp10 : exp10);
-    }
-    return r;
-}
-
-/* A bound of variable v as Python printed it (int for Integer kinds, float repr else). */
-static Num bound_repr(const SmVariable *v, int has, double x)
-{
-    Num r;
-    if (!has) snprintf(r.s, sizeof r.s, "None");
-    else if (v->kind != SM_REAL) snprintf(r.s, sizeof r.s, "%d", (int)x);
-    else r = py_repr(x);
-    return r;
-}
-
 static int category_enabled(const Inst *w, const char *category)
 {
     if (!w->logging_on) return 0;
@@ -370,7 +305,7 @@ int sm_setup_experiment(void *c, double start_time)
     Inst *w = begin(c);
     if (!w) return SM_STATUS_ERROR;
     if (!isfinite(start_time))
-        fail(w, "%s: non-finite start time %s", w->api->start_time_fn, py_repr(start_time).s);
+        fail(w, "%s: non-finite start time %s", w->api->start_time_fn, sm_py_repr(start_time).s);
     else
         w->start_time = start_time;
     return end(w, SM_STATUS_OK);
@@ -383,7 +318,7 @@ int sm_enter_initialization(void *c, const double *start_time)
     if (w->mode != MODE_INSTANTIATED) {
         fail(w, "%s called in mode '%s'", w->api->enter_init, MODE_NAMES[w->mode]);
     } else if (start_time && !isfinite(*start_time)) {
-        fail(w, "%s: non-finite start time %s", w->api->start_time_fn, py_repr(*start_time).s);
+        fail(w, "%s: non-finite start time %s", w->api->start_time_fn, sm_py_repr(*start_time).s);
     } else {
         if (start_time) w->start_time = *start_time;
         w->mode = MODE_INITIALIZATION;
@@ -472,7 +407,7 @@ static void step_failed(Inst *w, int rc, double t, double h, const char *err)
 {
     const char *what = rc == SM_UNSTABLE ? "failed: SimulationError: "
                        : rc == SM_MUJOCO_ERROR ? "failed: " : "rejected: ";
-    fail(w, "%s(t=%s s, h=%s s) %s%s", w->api->do_step, py_repr(t).s, py_repr(h).s, what, err);
+    fail(w, "%s(t=%s s, h=%s s) %s%s", w->api->do_step, sm_py_repr(t).s, sm_py_repr(h).s, what, err);
     w->mode = MODE_ERROR;
 }
 
@@ -493,13 +428,13 @@ int sm_do_step(void *c, double t, double h)
     }
     if (!(isfinite(h) && h > 0.0)) {
         fail(w, "%s: communication step size must be finite and > 0, got %s s", api->do_step,
-             py_repr(h).s);
+             sm_py_repr(h).s);
         return end(w, SM_STATUS_OK);
     }
     const double expected = w->start_time + sm_model_time(w->model);
     if (!is_close(t, expected, SM_TIME_RTOL, SM_TIME_ATOL)) {
         fail(w, "%s: currentCommunicationPoint %s s does not match the FMU time %s s",
-             api->do_step, py_repr(t).s, py_repr(expected).s);
+             api->do_step, sm_py_repr(t).s, sm_py_repr(expected).s);
         return end(w, SM_STATUS_OK);
     }
     for (int i = 0; i < SM_N_INPUTS; ++i) {
@@ -576,7 +511,7 @@ static const double *current_outputs(Inst *w)
     }
     if (n_bad) {
         fail(w, "non-finite model outputs at t = %s s: %s; the model went unstable",
-             py_repr(sm_model_time(w->model)).s, bad);
+             sm_py_repr(sm_model_time(w->model)).s, bad);
         w->mode = MODE_ERROR;
     }
     w->out_valid = 1;
@@ -599,7 +534,7 @@ static double load(const void *values, size_t i, SmStore st, char *text, size_t 
     switch (st) {
     case SM_F64:
         x = ((const double *)values)[i];
-        snprintf(text, n, "%s", py_repr(x).s);
+        snprintf(text, n, "%s", sm_py_repr(x).s);
         return x;
     case SM_I32:
         snprintf(text, n, "%" PRId32, ((const int32_t *)values)[i]);
@@ -659,15 +594,11 @@ static void vr_list(const unsigned vr[], size_t nvr, char *buf, size_t n)
 /* An input: finite and within [min, max], else rejected (the old value stays). */
 static void set_input(Inst *w, const SmVariable *v, double x)
 {
-    if (!isfinite(x)) {
-        fail(w, "input '%s' set to non-finite value %s; value rejected", v->name, py_repr(x).s);
-    } else if ((v->has_min && x < v->min) || (v->has_max && x > v->max)) {
-        fail(w, "input '%s' = %s %s is outside [%s, %s]; value rejected", v->name,
-             py_repr(x).s, v->unit, bound_repr(v, v->has_min, v->min).s,
-             bound_repr(v, v->has_max, v->max).s);
-    } else {
+    char problem[256];
+    if (sm_input_problem(v, x, problem, sizeof problem))
+        fail(w, "%s; value rejected", problem);
+    else
         w->inputs[v->pos] = x;
-    }
 }
 
 static void enum_text(const SmVariable *v, char *buf, size_t n)
@@ -713,12 +644,12 @@ static void set_param(Inst *w, const SmVariable *v, double x, const char *text)
                  "rejected", (int)x, v->name, SM_ENUMERATIONS[v->enumeration].type_name, items);
         } else if (v->has_sentinel) {
             fail(w, "parameter '%s' = %s %s is outside [%s, %s] (or %s: the shipped value); "
-                 "rejected", v->name, text, v->unit, bound_repr(v, 1, v->explicit_min).s,
-                 bound_repr(v, v->has_max, v->max).s, bound_repr(v, 1, v->sentinel).s);
+                 "rejected", v->name, text, v->unit, sm_bound_repr(v, 1, v->explicit_min).s,
+                 sm_bound_repr(v, v->has_max, v->max).s, sm_bound_repr(v, 1, v->sentinel).s);
         } else {
             fail(w, "parameter '%s' = %s %s is outside [%s, %s]; rejected", v->name, text,
-                 v->unit, bound_repr(v, v->has_min, v->min).s,
-                 bound_repr(v, v->has_max, v->max).s);
+                 v->unit, sm_bound_repr(v, v->has_min, v->min).s,
+                 sm_bound_repr(v, v->has_max, v->max).s);
         }
         return;
     }

@@ -69,7 +69,7 @@ sum is rounded as in the Python runtime (bit-identical numbers)."""
 HOST_ONLY = ("c_host.c", "c_host3.c", "core_api.c")
 """Sources of ``fmu_src/seated_human`` that are not part of the FMU library (test hosts; the
 Python API's entry points)."""
-CORE_SOURCES = ("seated_human.c", "platform.c", "core_api.c")
+CORE_SOURCES = ("seated_human.c", "platform.c", "checks.c", "core_api.c")
 """The sources of the core library the Python API runs (:func:`compile_core`)."""
 FMI_GLUES = {"2.0": "fmi2_glue.c", "3.0": "fmi3_glue.c"}
 """The glue source of each FMI version; a library has exactly one of them."""
@@ -704,7 +704,7 @@ def compile_seated_human_win64(build_dir: Path, *, cc: str = WIN64_CC,
 
 
 # ------------------------------------------------------------------ plain C models
-PLAIN_SHARED = ("instance.c", "platform.c")
+PLAIN_SHARED = ("instance.c", "platform.c", "checks.c")
 """The model-neutral sources of ``fmu_src/seated_human`` a plain C model's library shares
 (with its FMI version's glue)."""
 PLAIN_MODELS: dict[str, str] = {"VehicleRide": "vehicle_ride/vehicle_ride.c",
