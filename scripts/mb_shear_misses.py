@@ -116,16 +116,27 @@ def probed(posture, support, patch, k, c):
         mujoco.set_mjcb_passive(None)
 
 
-def with_options(posture, support, **options):
-    """MB_shear's linear model with solver options changed (e.g. noslip_iterations="0")."""
+def with_options(posture, support, noslip_after_settling: int | None = None, **options):
+    """MB_shear's linear model with solver options changed (e.g. noslip_iterations="0") for
+    settling and stepping; ``noslip_after_settling``: the noslip iterations of the steps
+    linearised (the settled state stays the one settled with ``options``)."""
     original = scene._solver_options
     scene._solver_options = lambda cm: {**original(cm), **options}
     try:
         sim = Simulator({"posture": posture, "backrest_support": support},
                         contact_model="MB_shear", settled_cache=False)
-        return linearize_simulator(sim)
     finally:
         scene._solver_options = original
+    if noslip_after_settling is not None:
+        sim.model.opt.noslip_iterations = noslip_after_settling
+    return linearize_simulator(sim)
+
+
+def shipped_settling(posture, support, noslip_iterations: int):
+    """MB_shear settled as shipped, linearised with ``noslip_iterations``."""
+    sim = Simulator({"posture": posture, "backrest_support": support}, contact_model="MB_shear")
+    sim.model.opt.noslip_iterations = noslip_iterations
+    return linearize_simulator(sim)
 
 
 def band_errors(ref, model) -> dict[str, float]:
@@ -147,11 +158,11 @@ def table(ref, models: dict) -> None:
         print(f"| {key} | " + " | ".join(f"{e[key]:.1f}" for e in errs.values()) + " |")
 
 
-def foot_contacts(posture, support, contact_model) -> dict[str, list]:
+def foot_contacts(posture, support, contact_model, settled_cache=True) -> dict[str, list]:
     """Per foot at t = 0: its pitch (deg, the heel-toe capsule's slope), and per floor
     contact its normal load and fore-aft friction (N, world x)."""
     sim = Simulator({"posture": posture, "backrest_support": support},
-                    contact_model=contact_model)
+                    contact_model=contact_model, settled_cache=settled_cache)
     sim.reset()
     m, d, f6, out = sim.model, sim.data, np.zeros(6), {}
     for i in range(d.ncon):
@@ -171,6 +182,8 @@ def foot_contacts(posture, support, contact_model) -> dict[str, list]:
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--time", action="store_true", help="also the 60 s time-domain checks")
+    ap.add_argument("--noslip-table", action="store_true",
+                    help="also the fidelity table of MB_shear without noslip (every case)")
     args = ap.parse_args(argv)
     np.set_printoptions(precision=1, suppress=True, linewidth=200)
 
@@ -210,15 +223,54 @@ def main(argv=None) -> None:
                               fe_test.damping - mb_test.damping - cr),
               "restraints at seat values": seatmodel.linearize("MB_shear",
                                                                {**params, **seat_values}),
-              "noslip_iterations 0": with_options(posture, support, noslip_iterations="0")}
+              "noslip_iterations 0": with_options(posture, support, noslip_iterations="0"),
+              "settled as shipped, stepped without noslip": shipped_settling(posture, support, 0),
+              "settled without noslip, stepped with it": with_options(
+                  posture, support, noslip_after_settling=4, noslip_iterations="0")}
     print("\nslouched / high")
     table(fe, models)
     for cm in ("FE", "MB_shear"):
-        for cfg in (("slouched", "high"), ("erect", "high")):
-            print("floor contacts", cm, *cfg, foot_contacts(*cfg, cm))
+        for cfg in (("slouched", "high"), ("erect", "high"), ("slouched", "middle")):
+            print("feet (slope deg, per contact: load N, fore-aft friction N)", cm, *cfg,
+                  foot_contacts(*cfg, cm))
+    original = scene._solver_options
+    scene._solver_options = lambda cm: {**original(cm), "noslip_iterations": "0"}
+    try:
+        print("feet, MB_shear settled without noslip, slouched high",
+              foot_contacts(posture, support, "MB_shear", settled_cache=False))
+    finally:
+        scene._solver_options = original
 
+    for cfg in (("erect", "high"), ("slouched", "high"), ("slouched", "middle"),
+                ("erect", "low")):
+        print("static fore-aft forces at t = 0 (N)", *cfg, static_forces(*cfg))
     if args.time:
         time_checks()
+    if args.noslip_table:
+        from seatmodel.reduction import fidelity_report
+
+        original = scene._solver_options
+        scene._solver_options = lambda cm: ({**original(cm), "noslip_iterations": "0"}
+                                            if cm == "MB_shear" else original(cm))
+        try:
+            print(fidelity_report())
+        finally:
+            scene._solver_options = original
+
+
+def static_forces(posture, support) -> dict[str, tuple[float, float]]:
+    """contact.<part>.F_x at t = 0, FE and MB_shear (N)."""
+    from seatmodel.interface import OUTPUT_NAMES
+
+    out = {}
+    for cm in ("FE", "MB_shear"):
+        sim = Simulator({"posture": posture, "backrest_support": support}, contact_model=cm)
+        sim.reset()
+        y = sim.outputs()
+        for part in ("pan", "backrest", "floor"):
+            out.setdefault(part, []).append(round(float(y[OUTPUT_NAMES.index(
+                f"contact.{part}.F_x")]), 1))
+    return {k: tuple(v) for k, v in out.items()}
 
 
 def time_checks() -> None:
