@@ -140,7 +140,7 @@ def _run(cm: str, repeat: int) -> int:
     print(f"  ratio linear / simulate, warm / warm            {t_lin_warm / t_base:8.4f}   "
           "(target < 0.1)")
     print(f"  ratio against the 3-axis random method (3 warm runs) "
-          f"{t_lin_warm / (3 * t_sim_warm):8.4f}")
+          f"{t_lin_warm / (3 * t_base):8.4f}")
     return 0
 
 

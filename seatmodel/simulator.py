@@ -17,7 +17,8 @@ ends with one shorter physics step.
 Settled states. Settling (14 s of simulated sinking into the cushions, then the reflex
 setpoints frozen: ``settle`` in ``seated_human.c``) costs more than everything else before the
 first step. The default occupant of each posture and backrest starts from the settled state
-that ships with the package (as in the FMU). Any other model's settled state is kept in a
+that ships with the package (as in the FMU), compiled from the scene's own text (the same
+compiled model as the FMU's instantiated one), so it needs no parameter program either. Any other model's settled state is kept in a
 user cache (:func:`settled_cache_dir`, by default ``~/.cache/seatmodel/settled``) under a
 digest of its MJCF text, the core's sources (:func:`settled_key`), the MuJoCo version and the
 machine type; a model met again starts from it, bit for bit the state settling produces.
@@ -159,6 +160,15 @@ class Simulator:
         c = self.config
         names = (c.contact_model, c.posture, c.backrest_support)
         folder = settled_cache_dir() if settled_cache else None
+        shipped = None
+        if xml is None and tuning is None and at_defaults(c):
+            # the default occupant: the scene's text, which compiles to the FMU's very model,
+            # with the settled state that ships (no parameter program to fit in this process)
+            scene_xml = build_scene(c).xml
+            settled = model_files.shipped_settled(model_files.base_name(*names), scene_xml,
+                                                  "scene_xml_sha256")
+            if settled is not None:
+                xml, shipped = scene_xml, model_files.state_from_settled(settled)
         if xml is None and tuning is None:  # the FMU's model for these parameters
             resources = model_files.resources_for(*names)
             params = model_files.parameter_array(c)
@@ -179,7 +189,7 @@ class Simulator:
                        parametric_model(*names, tuning=tuning).xml(c))
             self.xml = xml
             path = folder / f"{settled_key(xml)}.state" if folder is not None else None
-            cached = _read_cached(path)
+            cached = shipped if shipped is not None else _read_cached(path)
             program = OutputProgram.of(mujoco.MjModel.from_xml_string(xml)).text()
             base = model_files.base_name(*names)
             try:
@@ -191,6 +201,9 @@ class Simulator:
                 self._core = Core.from_text(base, xml, program)
         self.settled_origin = self._core.origin
         """Where the settled state came from (as the FMU logs it)."""
+        if shipped is not None:
+            self.settled_origin = (f"{model_files.base_name(*names)}.xml, settled state from "
+                                   f"{model_files.base_name(*names)}.settled")
         self.settled_from_cache = cached is not None or "settled here" not in self.settled_origin
         if "settled here" in self.settled_origin:
             _store_cached(path, self._core.get_state())

@@ -356,3 +356,29 @@ def test_public_api_names():
     sig = seatmodel.excitation.random_noise(2.0, 100.0, rms=0.3, seed=0)
     assert sig.shape == (200,) and abs(np.std(sig) - 0.3) < 1e-9
     assert callable(seatmodel.analysis.transmissibility) and callable(seatmodel.iso2631.weight)
+
+
+def test_default_occupant_needs_no_parameter_program_and_no_settling(tmp_path):
+    """A fresh process with an empty user cache: the default occupant is the scene's text
+    with the shipped settled state (no parameter program fitted, nothing settled, no model
+    files written), and it runs as the FMU's model files would (the test above and
+    tests/fmu/test_native_fmu.py hold the numbers)."""
+    import json
+    import os
+    import subprocess
+    import sys
+
+    from seatmodel.core import _library_path
+
+    env = dict(os.environ, SEATMODEL_CACHE=str(tmp_path), SEATMODEL_CORE_LIB=str(_library_path()))
+    env.pop("SEATMODEL_SETTLED_CACHE", None)
+    out = subprocess.run([sys.executable, "-c", """
+import json
+from seatmodel.parametric import _cached
+from seatmodel.linear import linearize
+lm = linearize("MB_shear")
+print(json.dumps({"fits": _cached.cache_info().currsize, "states": lm.n_states}))
+"""], env=env, capture_output=True, text=True, check=True).stdout
+    got = json.loads(out.strip().splitlines()[-1])
+    assert got["fits"] == 0 and got["states"] > 100
+    assert not (tmp_path / "models").exists() and not (tmp_path / "settled").exists()

@@ -35,10 +35,11 @@ from seatmodel.interface import ENUMERATIONS, PARAMETERS
 from seatmodel.outputs import OutputProgram
 from seatmodel.parametric import _default_config, parametric_model
 from seatmodel.paths import cache_dir, package_dir
+from seatmodel.scene import build_scene
 
 __all__ = ["SETTLED_BLOCKS", "SETTLED_HEADER", "SETTLED_MAGIC", "combinations",
            "model_texts", "parameter_array", "read_settled", "resources_for",
-           "settled_from_state", "shipped_settled", "write_model_files"]
+           "settled_from_state", "shipped_settled", "state_from_settled", "write_model_files"]
 
 SETTLED_MAGIC = b"SMSETTL1"
 """First bytes of a ``<base>.settled`` file (the format's version is its last character)."""
@@ -153,16 +154,29 @@ SHIPPED_DIR = package_dir() / "data" / "settled"
 default MJCF text the state belongs to, and the MuJoCo version that settled it)."""
 
 
-def shipped_settled(base: str, default_xml: str) -> bytes | None:
-    """The shipped ``<base>.settled`` if it belongs to ``default_xml`` under this MuJoCo."""
+def shipped_settled(base: str, default_xml: str, key: str = "xml_sha256") -> bytes | None:
+    """The shipped ``<base>.settled`` if it belongs to ``default_xml`` under this MuJoCo:
+    the text the core instantiates from the model files (``key`` ``xml_sha256``) or the
+    scene's own text of the default occupant (``scene_xml_sha256``), which compiles to the
+    same model."""
     try:
         index = json.loads((SHIPPED_DIR / "index.json").read_text(encoding="utf-8"))
         entry = index[base]
-        if entry["xml_sha256"] != _digest(default_xml) or entry["mujoco"] != mujoco.__version__:
+        if entry[key] != _digest(default_xml) or entry["mujoco"] != mujoco.__version__:
             return None
         return (SHIPPED_DIR / f"{base}.settled").read_bytes()
     except (OSError, KeyError, ValueError, TypeError):
         return None
+
+
+def state_from_settled(settled: bytes) -> bytes:
+    """A model state at t = 0 (``sm_model_get_state``'s layout) made of a ``.settled`` file:
+    the settled state as the current one, its sensors as the last step's: what
+    :meth:`seatmodel.core.Core.from_text` restores and resets to."""
+    blocks = read_settled(settled)
+    head = settled[8:8 + 24]
+    return head + b"".join(np.ascontiguousarray(blocks[k], dtype="<f8").tobytes()
+                           for k in ("state", "sd0")) + settled[8 + 24:]
 
 
 def _write_base(folder: Path, names: tuple[str, str, str], *, use_shipped: bool = True) -> str:
@@ -228,7 +242,9 @@ def regenerate_shipped(out_dir: Path = SHIPPED_DIR) -> list[Path]:
             xml = _write_base(folder, names, use_shipped=False)
             path = Path(out_dir) / f"{base}.settled"
             _atomic_write(path, (folder / f"{base}.settled").read_bytes())
-            index[base] = {"xml_sha256": _digest(xml), "mujoco": mujoco.__version__}
+            scene_xml = build_scene(_default_config(*names)).xml
+            index[base] = {"xml_sha256": _digest(xml), "scene_xml_sha256": _digest(scene_xml),
+                           "mujoco": mujoco.__version__}
             written.append(path)
             print(f"settled {base}")
     path = Path(out_dir) / "index.json"
