@@ -51,6 +51,7 @@ _SIGNATURES = {  # name: (result, arguments)
     "smc_get_state": (ctypes.c_int, [_P, _P, _SZ, _P, _SZ]),
     "smc_set_state": (ctypes.c_int, [_P, _P, _SZ, _P, _SZ]),
     "smc_outputs": (None, [_P, _DP]),
+    "smc_outputs_of": (None, [_P, ctypes.c_longlong, ctypes.c_longlong, _DP, _DP, _DP]),
     "smc_check_inputs": (ctypes.c_int, [ctypes.c_longlong, _DP, _P, _SZ]),
     "smc_run": (ctypes.c_int, [_P, ctypes.c_longlong, _DP, _D, _DP,
                                ctypes.POINTER(ctypes.c_longlong), _P, _SZ]),
@@ -223,6 +224,17 @@ class Core:
         """The contract outputs of the current state (a new array)."""
         self._lib.smc_outputs(self._h, _doubles(self._outputs))
         return self._outputs.copy()
+
+    def outputs_of(self, posvel: np.ndarray, acc: np.ndarray) -> np.ndarray:
+        """The model's output program on sensor rows (..., nsensordata): ``posvel`` at a
+        communication point, ``acc`` of the step before it; (..., len(OUTPUT_NAMES))."""
+        sd = np.ascontiguousarray(posvel, dtype=float)
+        ac = np.ascontiguousarray(np.broadcast_to(acc, sd.shape), dtype=float)
+        nsd = sd.shape[-1]
+        out = np.empty(sd.shape[:-1] + (len(OUTPUT_NAMES),))
+        self._lib.smc_outputs_of(self._h, sd.size // nsd, nsd, _doubles(sd), _doubles(ac),
+                                 _doubles(out))
+        return out
 
     @staticmethod
     def check_inputs(inputs: np.ndarray) -> None:

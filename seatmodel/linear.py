@@ -160,7 +160,8 @@ def sensor_outputs(model: mujoco.MjModel, data: mujoco.MjData) -> OutputJacobian
 def output_map_jacobians(outmap, sensors_eq: np.ndarray,
                          names: Sequence[str] = OUTPUT_NAMES) -> OutputJacobians:
     """Central finite differences of ``outmap.outputs(posvel, acc)`` (the Simulator's
-    :class:`~seatmodel.simulator.OutputMap`) about ``posvel = acc = sensors_eq``.
+    :class:`~seatmodel.simulator.CoreOutputs`: the C core's output program on sensor rows)
+    about ``posvel = acc = sensors_eq``.
 
     The map is linear in most entries and bilinear in the force/rotation ones, where a
     central difference is exact; the rotation vectors of quaternions are smooth at the

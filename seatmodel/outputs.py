@@ -2,10 +2,10 @@
 
 :class:`OutputProgram` says, as data, how each output of :data:`OUTPUT_NAMES` follows from the
 model's sensor rows (which rows, which offsets, which rotations and seat-axis force sums); it
-is written next to each model as ``<base>.out`` and executed by the C core
-(``sm_model_outputs`` in ``fmu_src/seated_human/seated_human.c``) at every communication
-point. :class:`OutputMap` executes the same program on arrays of sensor rows with numpy, for
-the linear model's output Jacobians (:func:`seatmodel.linear.output_map_jacobians`).
+is written next to each model as ``<base>.out`` and executed by the C core, the one executor
+(``sm_model_outputs`` in ``fmu_src/seated_human/seated_human.c``): at every communication
+point, and on given sensor rows for the linear model's output Jacobians
+(:meth:`seatmodel.core.Core.outputs_of`).
 
 Output timing: position and velocity outputs (``d``, ``r``, ``omega``) are those of the state
 at the communication point; acceleration and force outputs (``a``, ``alpha``, ``seat.F``,
@@ -24,30 +24,7 @@ from .interface import G_STANDARD, OUTPUT_NAMES, SEGMENTS_ALL, SEGMENTS_ROT
 from .names import (ACC, ANGACC, ANGVEL, CONTACT, FORCE, POS, QUAT, RESTRAINT_POINTS,
                     RESTRAINT_PREFIX, SEAT_BASE, SEAT_PARTS, restraint_actuator, sensor)
 
-__all__ = ["OutputMap", "OutputProgram", "restraint_actuators", "restraint_arms"]
-
-
-def _quat_rotvec(q: np.ndarray) -> np.ndarray:
-    """Rotation vectors of unit quaternions ``q`` (..., 4) with w first."""
-    q = np.where(q[..., :1] < 0, -q, q)
-    v = q[..., 1:]
-    s = np.linalg.norm(v, axis=-1, keepdims=True)
-    angle = 2.0 * np.arctan2(s, q[..., :1])
-    scale = np.where(s > 1e-12, angle / np.maximum(s, 1e-300), 2.0)
-    return v * scale
-
-
-def _quat_mul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    w1, x1, y1, z1 = np.moveaxis(a, -1, 0)
-    w2, x2, y2, z2 = np.moveaxis(b, -1, 0)
-    return np.stack([w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2,
-                     w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
-                     w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2,
-                     w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2], axis=-1)
-
-
-def _quat_conj(q: np.ndarray) -> np.ndarray:
-    return q * np.array([1.0, -1.0, -1.0, -1.0])
+__all__ = ["OutputProgram", "restraint_actuators", "restraint_arms"]
 
 
 @dataclass(frozen=True)
@@ -106,8 +83,8 @@ def restraint_arms(model: mujoco.MjModel, site: int, actuator: int
 @dataclass(frozen=True)
 class OutputProgram:
     """How every contract output follows from MuJoCo's sensors, as data: the one description
-    that :class:`OutputMap` (Python) and the native FMU's C runtime
-    (``fmu_src/seated_human/seated_human.c``) both execute.
+    that the C core (``fmu_src/seated_human/seated_human.c``) executes, for the FMU and the
+    Python API alike.
 
     Indices are positions in ``mjData.sensordata`` and in :data:`OUTPUT_NAMES`. :meth:`text`
     is the ``<base>.out`` file the FMU reads (format: ``docs/native_fmu.md``), :meth:`parse`
@@ -212,83 +189,3 @@ class OutputProgram:
         if next(lines, None) is not None:
             raise ValueError("unexpected line after 'totals'")
         return cls(n_out, acc, disp, vel, rot, seat, parts, restraints, totals)
-
-
-class OutputMap:
-    """Turns sensor records into the contract outputs (vectorised over leading axes): the
-    Python executor of an :class:`OutputProgram` (by default the model's own).
-
-    ``posvel`` rows supply position/velocity outputs, ``acc`` rows acceleration/force ones;
-    see the module docstring for the timing. Everything is precomputed as index arrays and
-    small matrices, so one row costs a few tens of microseconds.
-    """
-
-    def __init__(self, model: mujoco.MjModel, sd0: np.ndarray,
-                 program: OutputProgram | None = None) -> None:
-        prog = OutputProgram.of(model) if program is None else program
-        self.program = prog
-        self.n_out = prog.n_out
-        self.acc_src = np.array([r[0] for r in prog.acc], dtype=int)
-        self.acc_dst = np.array([r[1] for r in prog.acc], dtype=int)
-        self.acc_off = np.array([r[2] for r in prog.acc], dtype=float)
-        pv = prog.disp + prog.vel
-        self.pv_src = np.array([r[0] for r in pv], dtype=int)
-        self.pv_dst = np.array([r[1] for r in pv], dtype=int)
-        self.pv_off = np.array([-sd0[src] for src, _ in prog.disp] + [0.0] * len(prog.vel))
-        # rotations: dq = q * conj(q0) for the three segments at once
-        self.quat_src = np.array([np.arange(r[0], r[0] + 4) for r in prog.rot])
-        self.quat0_conj = _quat_conj(sd0[self.quat_src])
-        self.rot_dst = np.array([r[1:] for r in prog.rot], dtype=int)
-        # forces: contact blocks (force, torque, position: world) of pan, backrest, floor
-        self.f_src = np.array([[r[0] + k for k in range(3)] for r in prog.parts])
-        self.t_src = np.array([[r[1] + k for k in range(3)] for r in prog.parts])
-        self.p_src = np.array([[r[2] + k for k in range(3)] for r in prog.parts])
-        self.part_f = np.array([r[3:] for r in prog.parts], dtype=int)
-        self.seat_quat = np.arange(prog.seat[0], prog.seat[0] + 4)
-        self.seat_pos = np.arange(prog.seat[1], prog.seat[1] + 3)
-        # restraints: their force and moment on the seat per unit actuator force
-        # (restraint_arms; the FMU computes the same fields from the compiled model)
-        self.r_src = np.array([r[0] for r in prog.restraints], dtype=int)
-        self.r_part = np.array([r[1] for r in prog.restraints], dtype=int)
-        self.r_refsite = np.array([r[2] for r in prog.restraints], dtype=int)
-        fmat = np.zeros((len(prog.parts), 3, len(prog.restraints)))
-        mmat = np.zeros_like(fmat)
-        for j, (_, i, site, act) in enumerate(prog.restraints):
-            fmat[i, :, j], mmat[i, :, j] = restraint_arms(model, site, act)
-        self.r_fmat, self.r_mmat = fmat, mmat
-        self.total_f = np.array(prog.totals[:3], dtype=int)
-        self.total_m = np.array(prog.totals[3:], dtype=int)
-
-    def outputs(self, posvel: np.ndarray, acc: np.ndarray) -> np.ndarray:
-        """Contract outputs for sensor rows ``posvel`` and ``acc`` (same leading shape)."""
-        lead = posvel.shape[:-1]
-        out = np.empty(lead + (self.n_out,))
-        out[..., self.acc_dst] = acc[..., self.acc_src] + self.acc_off
-        out[..., self.pv_dst] = posvel[..., self.pv_src] + self.pv_off
-        dq = _quat_mul(posvel[..., self.quat_src], self.quat0_conj)
-        out[..., self.rot_dst] = _quat_rotvec(dq)
-        # seat orientation: world -> seat axes, R^T v
-        rt = _quat_to_rt(acc[..., self.seat_quat])
-        f_w = acc[..., self.f_src]                      # (..., 3 parts, 3)
-        arm = acc[..., self.p_src] - acc[..., None, self.seat_pos]
-        m_w = acc[..., self.t_src] + np.cross(arm, f_w)
-        f_s = np.einsum("...ij,...pj->...pi", rt, f_w)
-        m_s = np.einsum("...ij,...pj->...pi", rt, m_w)
-        if self.r_src.size:
-            fr = acc[..., self.r_src]
-            f_s = f_s + np.einsum("pij,...j->...pi", self.r_fmat, fr)
-            m_s = m_s + np.einsum("pij,...j->...pi", self.r_mmat, fr)
-        out[..., self.part_f] = f_s
-        out[..., self.total_f] = f_s.sum(axis=-2)
-        out[..., self.total_m] = m_s.sum(axis=-2)
-        return out
-
-
-def _quat_to_rt(q: np.ndarray) -> np.ndarray:
-    """Transposed rotation matrices (world -> body) of unit quaternions (..., 4)."""
-    w, x, y, z = np.moveaxis(q, -1, 0)
-    r = np.stack([
-        1 - 2 * (y * y + z * z), 2 * (x * y + w * z), 2 * (x * z - w * y),
-        2 * (x * y - w * z), 1 - 2 * (x * x + z * z), 2 * (y * z + w * x),
-        2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y)], axis=-1)
-    return r.reshape(q.shape[:-1] + (3, 3))

@@ -45,7 +45,7 @@ from .control import ModelTuning
 from .core import Core
 from .errors import SimulationError
 from .interface import INPUT_NAMES, OUTPUT_NAMES
-from .outputs import OutputMap, OutputProgram, restraint_actuators, restraint_arms  # noqa: F401
+from .outputs import OutputProgram, restraint_actuators, restraint_arms  # noqa: F401
 from .parametric import at_defaults, parametric_model
 from .paths import settled_cache_dir  # the cache's folder (seatmodel.paths), importable here
 from .runtime import DISPLACEMENT_LIMIT_M, SENSOR_LIMIT, SETTLE_S  # noqa: F401 - re-exported
@@ -118,6 +118,22 @@ def _store_cached(path: Path | None, state: bytes) -> None:
     except OSError:
         return
     _prune(path.parent, SETTLED_CACHE_MAX_FILES)
+
+
+class CoreOutputs:
+    """The core's output program of one model as a function of sensor rows (for the linear
+    model's output Jacobians): ``outputs(posvel, acc)``, rows (..., nsensordata) ->
+    (..., len(OUTPUT_NAMES)); ``program`` the :class:`~seatmodel.outputs.OutputProgram`."""
+
+    def __init__(self, core: Core, model: mujoco.MjModel) -> None:
+        self._core, self._model = core, model
+
+    def outputs(self, posvel: np.ndarray, acc: np.ndarray) -> np.ndarray:
+        return self._core.outputs_of(posvel, acc)
+
+    @functools.cached_property
+    def program(self) -> OutputProgram:
+        return OutputProgram.of(self._model)
 
 
 class Simulator:
@@ -212,7 +228,7 @@ class Simulator:
         self._drive = np.arange(6)
         self._h = float(self.model.opt.timestep)
         self._unpack_settled(self._core.get_state())
-        self.outmap = OutputMap(self.model, self._sd0)
+        self.outmap = CoreOutputs(self._core, self.model)
 
     def _unpack_settled(self, state: bytes) -> None:
         """The settled block of a model state (``sm_model_get_state``'s layout)."""

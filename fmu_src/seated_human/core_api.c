@@ -185,6 +185,16 @@ SM_EXPORT int smc_set_state(void *core, const void *buf, size_t size, char *err,
 /* The SM_N_OUTPUTS outputs of the current state. */
 SM_EXPORT void smc_outputs(void *core, double *out) { sm_model_outputs(((Core *)core)->sm, out); }
 
+/* The output program on n pairs of sensor rows (nsd values each): sd[k], acc[k] ->
+ * out[SM_N_OUTPUTS k ...] (the linear model's output Jacobians). */
+SM_EXPORT void smc_outputs_of(void *core, long long n, long long nsd, const double *sd,
+                              const double *acc, double *out)
+{
+    const SmModel *sm = ((Core *)core)->sm;
+    for (long long k = 0; k < n; ++k)
+        sm_model_outputs_of(sm, sd + nsd * k, acc + nsd * k, out + (long long)SM_N_OUTPUTS * k);
+}
+
 /* The input variable at position i of the input array. */
 static const SmVariable *input_variable(int i)
 {

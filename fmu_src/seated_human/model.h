@@ -85,8 +85,14 @@ double sm_model_time(const SmModel *sm);
 int sm_model_step(SmModel *sm, const double *inputs, double dt, const SmLog *log, char *err,
                   size_t n_err);
 
-/* The SM_N_OUTPUTS contract outputs of the current state (OutputMap.outputs_row). */
+/* The SM_N_OUTPUTS contract outputs of the current state. */
 void sm_model_outputs(const SmModel *sm, double *out);
+
+#if SM_USES_MUJOCO
+/* The output program (<base>.out) on given sensor rows: `sd` at a communication point,
+ * `acc` after mj_step2 of the step before it (m->nsensordata values each). */
+void sm_model_outputs_of(const SmModel *sm, const double *sd, const double *acc, double *out);
+#endif
 
 /* Model state: see seated_human.c for the layout (mjSTATE_INTEGRATION, the last step's
  * sensors, the settled block). */

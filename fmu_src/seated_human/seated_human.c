@@ -1294,11 +1294,10 @@ int sm_model_step(SmModel *sm, const double *inputs, double dt, const SmLog *log
 }
 
 /* ---------------------------------------------------------------- outputs */
-/* OutputMap.outputs_row for the current sensors (sd) and the last step's (acc). */
-void sm_model_outputs(const SmModel *sm, double *out)
+/* The output program on sensor rows: sd at the communication point, acc of the last step. */
+void sm_model_outputs_of(const SmModel *sm, const double *sd, const double *acc, double *out)
 {
     const OutProgram *p = &sm->out;
-    const double *sd = sm->d->sensordata, *acc = sm->acc;
     for (int k = 0; k < p->n_acc; ++k) out[p->acc[k].dst] = acc[p->acc[k].src] + p->acc[k].off;
     for (int k = 0; k < p->n_disp; ++k)
         out[p->disp[k].dst] = sd[p->disp[k].src] + p->disp[k].neg_sd0;
@@ -1349,6 +1348,12 @@ void sm_model_outputs(const SmModel *sm, double *out)
         out[p->totals[i]] = tot_f[i];
         out[p->totals[3 + i]] = tot_m[i];
     }
+}
+
+/* The outputs of the current sensors (sd) and the last step's (acc). */
+void sm_model_outputs(const SmModel *sm, double *out)
+{
+    sm_model_outputs_of(sm, sm->d->sensordata, sm->acc, out);
 }
 
 /* ---------------------------------------------------------------- state */

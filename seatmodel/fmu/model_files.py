@@ -2,7 +2,7 @@
 
 For every combination of the enumeration parameters, :func:`write_model_files` writes the
 MJCF with its parameter program (:mod:`seatmodel.parametric`), the output program (how the
-contract outputs follow from MuJoCo's sensors: :class:`~seatmodel.simulator.OutputMap` as
+contract outputs follow from MuJoCo's sensors: :class:`~seatmodel.outputs.OutputProgram` as
 data) and the settled state of the default occupant. The file formats are specified in
 ``docs/native_fmu.md``; the C runtime is ``fmu_src/seated_human``.
 

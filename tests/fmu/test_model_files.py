@@ -1,5 +1,5 @@
 """The data the native FMU and the Python API run on, as the builder writes it: the output
-program the C core executes (and :class:`~seatmodel.outputs.OutputMap` with numpy, for the
+program the C core executes (at each communication point and on given sensor rows, for the
 linear model), and the ``.settled`` layout, written and read from one place."""
 
 from __future__ import annotations
@@ -11,7 +11,7 @@ import mujoco
 
 from seatmodel.fmu.model_files import SETTLED_MAGIC, read_settled, settled_from_state
 from seatmodel.interface import OUTPUT_NAMES
-from seatmodel.outputs import OutputMap, OutputProgram
+from seatmodel.outputs import OutputProgram
 from seatmodel.simulator import Simulator
 
 
@@ -42,18 +42,16 @@ def _recorded_rows(sim: Simulator, n: int = 60) -> tuple[np.ndarray, np.ndarray,
     {"contact_model": "FE", "backrest_support": "middle"},
 ])
 def test_written_output_program_is_the_one_the_core_runs(tmp_path, config):
-    """The .out text, parsed back, is the program of the compiled model; executed with numpy
-    on recorded sensor rows it gives the C core's outputs (to rounding: numpy's own order of
-    operations)."""
+    """The .out text, parsed back, is the program of the compiled model; the core's outputs
+    of recorded sensor rows (the linear model's path) are its outputs at those communication
+    points, bit for bit."""
     sim = Simulator(config)
     path = tmp_path / "model.out"
     path.write_text(OutputProgram.of(sim.model).text(), encoding="ascii")
     program = OutputProgram.parse(path.read_text(encoding="ascii"))
     assert program == sim.outmap.program
-    again = OutputMap(sim.model, sim._sd0, program=program)
     pv, acc, out = _recorded_rows(sim)
-    scale = np.abs(out).max(axis=0) + 1e-9
-    assert np.max(np.abs(again.outputs(pv, acc) - out) / scale) < 1e-12
+    assert sim.outmap.outputs(pv, acc).tobytes() == out.tobytes()
     assert np.ptp(out[:, OUTPUT_NAMES.index("head.a_z")]) > 0.0  # the run moved
     # every output is written exactly once
     dst = ([d for _, d, _ in program.acc] + [d for _, d in program.disp + program.vel]

@@ -253,7 +253,7 @@ def test_default_occupant_starts_from_the_shipped_settled_state(human_dir):
 
 # ------------------------------------------------------------------ the files Python and C share
 def test_the_fmus_output_programs_are_the_ones_python_executes(human_dir):
-    """Every <base>.out in the FMU parses to the OutputProgram that OutputMap executes for
+    """Every <base>.out in the FMU parses to the OutputProgram of the compiled model of
     that combination (the C runtime runs the same data: see the bit-for-bit runs below)."""
     from seatmodel.fmu.model_files import combinations
     from seatmodel.outputs import OutputProgram
