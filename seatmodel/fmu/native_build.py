@@ -810,13 +810,16 @@ def compile_plain_win64(identifier: str, build_dir: Path, *, cc: str = WIN64_CC,
     return [dll]
 
 
-def compile_plain_platforms(identifier: str, build_dir: Path,
-                            platforms: Sequence[str] | None = None, *,
-                            log: Callable[[str], None] | None = None,
-                            fmi_version: str = "2.0") -> dict[str, list[Path]]:
-    """The binaries of the plain C model ``identifier`` for each platform, as
-    :func:`compile_platforms` does for SeatedHuman (``None``: linux64, and win64 if
-    mingw-w64 is installed; named platforms are required)."""
+def _for_platforms(label: str, build_dir: Path, platforms: Sequence[str] | None,
+                   log: Callable[[str], None] | None, linux: Callable[[Path], list[Path]],
+                   win64: Callable[[Path], list[Path]],
+                   win64_ready: Callable[[], str | None] = mingw_missing
+                   ) -> dict[str, list[Path]]:
+    """The one rule of which platforms get built: ``{"linux64": linux(dir), "win64":
+    win64(dir)}`` in ``build_dir/<platform>``; ``platforms=None``: linux64, and win64 when
+    ``win64_ready()`` finds nothing missing (else ``log`` says why); named platforms are
+    required. Both libraries must export the same functions. ``label`` names the FMU in
+    messages."""
     if log is None:
         def log(text: str) -> None:
             print(text, file=sys.stderr)
@@ -827,24 +830,36 @@ def compile_plain_platforms(identifier: str, build_dir: Path,
     build_dir = Path(build_dir)
     out = {}
     if "linux64" in wanted:
-        out["linux64"] = compile_plain(identifier, build_dir / "linux64",
-                                       fmi_version=fmi_version)
+        out["linux64"] = linux(build_dir / "linux64")
     if "win64" in wanted:
-        why = mingw_missing()
+        why = win64_ready() if platforms is None else mingw_missing()
         if why is None:
-            out["win64"] = compile_plain_win64(identifier, build_dir / "win64",
-                                               fmi_version=fmi_version)
+            out["win64"] = win64(build_dir / "win64")
         elif platforms is None:
-            log(f"warning: {identifier}.fmu is built for linux64 only: {why}")
+            log(f"warning: {label} is built for linux64 only: {why}")
         else:
-            raise FmuError(f"cannot build {identifier} for win64: {why}")
+            raise FmuError(f"cannot build {label} for win64: {why}")
     if "linux64" in out and "win64" in out:
-        linux = {n for d, _, n in _dynamic_symbols(out["linux64"][0]) if d}
+        linux_exports = {n for d, _, n in _dynamic_symbols(out["linux64"][0]) if d}
         win = set(pe_exports(out["win64"][0]))
-        if linux != win:
-            raise FmuError(f"{identifier}: linux64 and win64 export different functions: only "
-                           f"linux64 {sorted(linux - win)}, only win64 {sorted(win - linux)}")
+        if linux_exports != win:
+            raise FmuError(f"{label}: linux64 and win64 export different functions: only "
+                           f"linux64 {sorted(linux_exports - win)}, only win64 "
+                           f"{sorted(win - linux_exports)}")
     return out
+
+
+def compile_plain_platforms(identifier: str, build_dir: Path,
+                            platforms: Sequence[str] | None = None, *,
+                            log: Callable[[str], None] | None = None,
+                            fmi_version: str = "2.0") -> dict[str, list[Path]]:
+    """The binaries of the plain C model ``identifier`` for each platform, as
+    :func:`compile_platforms` does for SeatedHuman (``None``: linux64, and win64 if
+    mingw-w64 is installed; named platforms are required)."""
+    return _for_platforms(
+        f"{identifier}.fmu", build_dir, platforms, log,
+        lambda d: compile_plain(identifier, d, fmi_version=fmi_version),
+        lambda d: compile_plain_win64(identifier, d, fmi_version=fmi_version))
 
 
 def compile_platforms(build_dir: Path, platforms: Sequence[str] | None = None, *,
@@ -861,36 +876,17 @@ def compile_platforms(build_dir: Path, platforms: Sequence[str] | None = None, *
     export (:func:`compile_seated_human`); the platform names are the FMI 2.0 ones either
     way (the FMU's folder names are the builder's business).
     """
-    if log is None:
-        def log(text: str) -> None:
-            print(text, file=sys.stderr)
-    wanted = list(PLATFORMS if platforms is None else platforms)
-    unknown = [p for p in wanted if p not in PLATFORMS]
-    if unknown or not wanted:
-        raise FmuError(f"platforms {wanted}: choose from {list(PLATFORMS)}")
-    build_dir = Path(build_dir)
-    out = {}
-    if "linux64" in wanted:
-        out["linux64"] = compile_seated_human(build_dir / "linux64", fmi_version=fmi_version)
-    if "win64" in wanted:
+    def win64_ready() -> str | None:
         why = mingw_missing()
-        if why is None and platforms is None:
+        if why is None:
             try:  # a first build offline: no mujoco.dll to ship yet
                 win64_mujoco()
             except FmuError as exc:
                 why = str(exc)
-        if why is None:
-            out["win64"] = compile_seated_human_win64(build_dir / "win64",
-                                                      fmi_version=fmi_version)
-        elif platforms is None:
-            label = "" if fmi_version == "2.0" else f" (FMI {fmi_version})"
-            log(f"warning: SeatedHuman.fmu{label} is built for linux64 only: {why}")
-        else:
-            raise FmuError(f"cannot build SeatedHuman for win64: {why}")
-    if "linux64" in out and "win64" in out:
-        linux = {n for d, _, n in _dynamic_symbols(out["linux64"][0]) if d}
-        win = set(pe_exports(out["win64"][0]))
-        if linux != win:
-            raise FmuError(f"linux64 and win64 export different functions: only linux64 "
-                           f"{sorted(linux - win)}, only win64 {sorted(win - linux)}")
-    return out
+        return why
+
+    label = "SeatedHuman.fmu" + ("" if fmi_version == "2.0" else f" (FMI {fmi_version})")
+    return _for_platforms(
+        label, build_dir, platforms, log,
+        lambda d: compile_seated_human(d, fmi_version=fmi_version),
+        lambda d: compile_seated_human_win64(d, fmi_version=fmi_version), win64_ready)
