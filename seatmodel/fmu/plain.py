@@ -16,13 +16,12 @@ import hashlib
 import os
 import tempfile
 import uuid
-import zipfile
 from pathlib import Path
 from typing import Callable, Mapping, Sequence
 
 from seatmodel.errors import FmuError
 from seatmodel.fmu.model_description import write_model_description
-from seatmodel.fmu.seated_human import _zip_entry
+from seatmodel.fmu.seated_human import validate_written, write_fmu
 
 __all__ = ["build_plain_fmu"]
 
@@ -80,20 +79,7 @@ def build_plain_fmu(identifier: str, out_dir: Path, *, variables, enumerations, 
         h.update(probe.encode())
         guid = "{" + str(uuid.UUID(h.hexdigest()[:32])) + "}"
         xml = write_model_description(variables, enumerations, units, guid=guid, **md_args)
-        part = final.with_suffix(".fmu.part")
-        with zipfile.ZipFile(part, "w") as zout:
-            _zip_entry(zout, "modelDescription.xml", xml.encode("utf-8"))
-            for platform in sorted(binaries):
-                for path in binaries[platform]:
-                    _zip_entry(zout, f"binaries/{platform}/{path.name}", path.read_bytes(),
-                               executable=True)
-            for path in resources:
-                _zip_entry(zout, f"resources/{path.name}", path.read_bytes())
-        os.replace(part, final)
+        write_fmu(final, xml, binaries, {p.name: p for p in resources})
     if validate:
-        from fmpy.validation import validate_fmu  # noqa: PLC0415
-
-        problems = validate_fmu(str(final))
-        if problems:
-            raise FmuError(f"{final} fails fmpy validation:\n  " + "\n  ".join(problems))
+        validate_written(final)
     return final

@@ -60,6 +60,32 @@ def _zip_entry(zout: zipfile.ZipFile, name: str, data: bytes, executable: bool =
     zout.writestr(info, data)
 
 
+def write_fmu(final: Path, model_description: str, binaries: Mapping[str, Sequence[Path]],
+              resources: Mapping[str, Path]) -> None:
+    """Zip an FMU into ``final`` atomically (through ``<final>.part``): the model
+    description, ``binaries/<platform>/<file>`` and ``resources/<name>`` for each
+    ``resources`` name -> file."""
+    part = final.with_suffix(".fmu.part")
+    with zipfile.ZipFile(part, "w") as zout:
+        _zip_entry(zout, "modelDescription.xml", model_description.encode("utf-8"))
+        for platform in sorted(binaries):
+            for path in binaries[platform]:
+                _zip_entry(zout, f"binaries/{platform}/{path.name}", path.read_bytes(),
+                           executable=True)
+        for name, path in resources.items():
+            _zip_entry(zout, f"resources/{name}", path.read_bytes())
+    os.replace(part, final)
+
+
+def validate_written(fmu: Path) -> None:
+    """Raise :class:`FmuError` listing fmpy's problems with ``fmu``, if any."""
+    from fmpy.validation import validate_fmu  # noqa: PLC0415
+
+    problems = validate_fmu(str(fmu))
+    if problems:
+        raise FmuError(f"{fmu} fails fmpy validation:\n  " + "\n  ".join(problems))
+
+
 def build_seated_human(out_dir: Path, *, version: str | None = None, author: str | None = None,
                        license: str | None = None,  # noqa: A002 - FMI attribute name
                        default_experiment: Mapping[str, float] | None = None,
@@ -119,20 +145,7 @@ def build_seated_human(out_dir: Path, *, version: str | None = None, author: str
         h.update(probe.encode())
         guid = "{" + str(uuid.UUID(h.hexdigest()[:32])) + "}"
         xml = write(SEATED_HUMAN_VARIABLES, ENUMERATIONS, UNITS, **{token: guid}, **md_args)
-        part = final.with_suffix(".fmu.part")
-        with zipfile.ZipFile(part, "w") as zout:
-            _zip_entry(zout, "modelDescription.xml", xml.encode("utf-8"))
-            for platform in sorted(binaries):
-                for path in binaries[platform]:
-                    _zip_entry(zout, f"binaries/{platform}/{path.name}", path.read_bytes(),
-                               executable=True)
-            for path in sorted(model_files):
-                _zip_entry(zout, f"resources/models/{path.name}", path.read_bytes())
-        os.replace(part, final)
+        write_fmu(final, xml, binaries, {f"models/{p.name}": p for p in sorted(model_files)})
     if validate:
-        from fmpy.validation import validate_fmu  # noqa: PLC0415
-
-        problems = validate_fmu(str(final))
-        if problems:
-            raise FmuError(f"{final} fails fmpy validation:\n  " + "\n  ".join(problems))
+        validate_written(final)
     return final
