@@ -8,7 +8,7 @@ PYTHON=${PYTHON:-python3}
 # System packages: gcc and binutils build the FMUs' binaries; libtbb12 for the native ecos
 # host (ecospy), libosmesa6 for offscreen pictures, bubblewrap for the test that runs the FMU
 # in a sandbox without Python; Debian's own Python also needs venv and its shared libpython
-# for VehicleRide's FMU loader; mingw-w64 builds SeatedHuman.fmu's win64 binaries, wine
+# for FMUs built by pythonfmu (a user's own Python model, examples/); mingw-w64 builds SeatedHuman.fmu's win64 binaries, wine
 # (64-bit) runs their tests.
 apt_pkgs=(gcc libc6-dev binutils libtbb12 libosmesa6 bubblewrap gcc-mingw-w64-x86-64 wine wine64)
 if [ "$(command -v "$PYTHON")" = "/usr/bin/python3" ]; then
