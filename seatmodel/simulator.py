@@ -207,19 +207,20 @@ class Simulator:
             path = folder / f"{settled_key(xml)}.state" if folder is not None else None
             cached = shipped if shipped is not None else _read_cached(path)
             program = OutputProgram.of(mujoco.MjModel.from_xml_string(xml)).text()
-            base = model_files.base_name(*names)
             try:
-                self._core = Core.from_text(base, xml, program, cached)
+                self._core = Core.from_text(model_files.base_name(*names), xml, program, cached)
             except SimulationError:
                 if cached is None:
                     raise
-                cached = None
-                self._core = Core.from_text(base, xml, program)
+                cached = shipped = None  # a state that does not fit: settle anew
+                self._core = Core.from_text(model_files.base_name(*names), xml, program)
         self.settled_origin = self._core.origin
         """Where the settled state came from (as the FMU logs it)."""
+        base = model_files.base_name(*names)
         if shipped is not None:
-            self.settled_origin = (f"{model_files.base_name(*names)}.xml, settled state from "
-                                   f"{model_files.base_name(*names)}.settled")
+            self.settled_origin = f"{base}.xml, settled state from {base}.settled"
+        elif cached is not None:
+            self.settled_origin = f"{base}.xml, settled state from the settled-state cache"
         self.settled_from_cache = cached is not None or "settled here" not in self.settled_origin
         if "settled here" in self.settled_origin:
             _store_cached(path, self._core.get_state())

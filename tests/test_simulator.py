@@ -382,3 +382,27 @@ print(json.dumps({"fits": _cached.cache_info().currsize, "states": lm.n_states})
     got = json.loads(out.strip().splitlines()[-1])
     assert got["fits"] == 0 and got["states"] > 100
     assert not (tmp_path / "models").exists() and not (tmp_path / "settled").exists()
+
+
+def test_a_given_model_text_is_settled_once_and_a_bad_entry_again(tmp_path, monkeypatch):
+    """The xml path (calibration's and the tests' variants): settled by the core, stored,
+    loaded bit for bit; an entry whose state does not fit the model (valid digest, wrong
+    sizes) is settled again, not used."""
+    import hashlib
+
+    from seatmodel.config import model_config
+    from seatmodel.scene import build_scene
+
+    monkeypatch.setenv("SEATMODEL_SETTLED_CACHE", str(tmp_path))
+    xml = build_scene(model_config(HEAVIER, "MB_shear")).xml
+    cold = Simulator(contact_model="MB_shear", xml=xml)
+    assert "settled here (14 s simulated: a given model text)" in cold.settled_origin
+    warm = Simulator(contact_model="MB_shear", xml=xml)
+    assert warm.settled_origin.endswith("settled state from the settled-state cache")
+    assert warm.get_state() == cold.get_state()
+    (path,) = _cache_files(tmp_path)
+    bad = path.read_bytes()[:24] + bytes(16)
+    path.write_bytes(bad + hashlib.sha256(bad).digest())
+    again = Simulator(contact_model="MB_shear", xml=xml)
+    assert "settled here" in again.settled_origin and not again.settled_from_cache
+    assert again.get_state() == cold.get_state()
