@@ -102,43 +102,16 @@ void sm_model_outputs(const SmModel *sm, double *out)
 }
 
 /* State: 7 doubles, time and the held inputs (RigidOccupantModel.get_state's layout). */
-size_t sm_model_state_size(const SmModel *sm)
-{
-    (void)sm;
-    return sizeof(double) * 7;
-}
+size_t sm_plain_state_doubles(void) { return 7; }
 
-int sm_model_get_state(SmModel *sm, void *buf, size_t size, const SmLog *log, char *err,
-                       size_t n_err)
+void sm_plain_pack(const SmModel *sm, double *v)
 {
-    (void)log;
-    if (size != sm_model_state_size(sm)) {
-        snprintf(err, n_err, "state buffer of %zu bytes, expected %zu", size,
-                 sm_model_state_size(sm));
-        return SM_FAILED;
-    }
-    double v[7] = {sm->time};
+    v[0] = sm->time;
     memcpy(v + 1, sm->u, sizeof sm->u);
-    memcpy(buf, v, sizeof v);
-    return SM_OK;
 }
 
-int sm_model_set_state(SmModel *sm, const void *buf, size_t size, const SmLog *log, char *err,
-                       size_t n_err)
+void sm_plain_unpack(SmModel *sm, const double *v)
 {
-    (void)log;
-    if (size != sm_model_state_size(sm)) {
-        snprintf(err, n_err, "state has %zu bytes, expected %zu", size, sm_model_state_size(sm));
-        return SM_FAILED;
-    }
-    double v[7];
-    memcpy(v, buf, sizeof v);
-    for (int i = 0; i < 7; ++i)
-        if (!isfinite(v[i])) {
-            snprintf(err, n_err, "state value %d is not finite", i);
-            return SM_FAILED;
-        }
     sm->time = v[0];
     memcpy(sm->u, v + 1, sizeof sm->u);
-    return SM_OK;
 }

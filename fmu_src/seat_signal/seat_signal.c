@@ -172,38 +172,6 @@ void sm_model_outputs(const SmModel *sm, double *out)
 }
 
 /* State: the time (SignalModel.get_state's layout). */
-size_t sm_model_state_size(const SmModel *sm)
-{
-    (void)sm;
-    return sizeof(double);
-}
-
-int sm_model_get_state(SmModel *sm, void *buf, size_t size, const SmLog *log, char *err,
-                       size_t n_err)
-{
-    (void)log;
-    if (size != sizeof(double)) {
-        snprintf(err, n_err, "state buffer of %zu bytes, expected %zu", size, sizeof(double));
-        return SM_FAILED;
-    }
-    memcpy(buf, &sm->time, sizeof(double));
-    return SM_OK;
-}
-
-int sm_model_set_state(SmModel *sm, const void *buf, size_t size, const SmLog *log, char *err,
-                       size_t n_err)
-{
-    (void)log;
-    double t;
-    if (size != sizeof(double)) {
-        snprintf(err, n_err, "state has %zu bytes, expected %zu", size, sizeof(double));
-        return SM_FAILED;
-    }
-    memcpy(&t, buf, sizeof t);
-    if (!isfinite(t)) {
-        snprintf(err, n_err, "state time is not finite");
-        return SM_FAILED;
-    }
-    sm->time = t;
-    return SM_OK;
-}
+size_t sm_plain_state_doubles(void) { return 1; }
+void sm_plain_pack(const SmModel *sm, double *v) { v[0] = sm->time; }
+void sm_plain_unpack(SmModel *sm, const double *v) { sm->time = v[0]; }

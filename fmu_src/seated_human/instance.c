@@ -984,8 +984,51 @@ SM_EXPORT int seatmodel_provoke_mujoco_error(void *c)
 #endif /* SM_USES_MUJOCO */
 
 #if !SM_USES_MUJOCO
+/* A plain C model's state is sm_plain_state_doubles() doubles (model.h): the size check,
+ * the finite check and the restore by a new build are the same for every plain model. */
+size_t sm_model_state_size(const SmModel *sm)
+{
+    (void)sm;
+    return sizeof(double) * sm_plain_state_doubles();
+}
+
+int sm_model_get_state(SmModel *sm, void *buf, size_t size, const SmLog *log, char *err,
+                       size_t n_err)
+{
+    (void)log;
+    const size_t n = sm_plain_state_doubles();
+    double v[SM_PLAIN_STATE_MAX];
+    if (size != sizeof(double) * n || n > SM_PLAIN_STATE_MAX) {
+        snprintf(err, n_err, "state buffer of %zu bytes, expected %zu", size, sizeof(double) * n);
+        return SM_FAILED;
+    }
+    sm_plain_pack(sm, v);
+    memcpy(buf, v, sizeof(double) * n);
+    return SM_OK;
+}
+
+int sm_model_set_state(SmModel *sm, const void *buf, size_t size, const SmLog *log, char *err,
+                       size_t n_err)
+{
+    (void)log;
+    const size_t n = sm_plain_state_doubles();
+    double v[SM_PLAIN_STATE_MAX];
+    if (size != sizeof(double) * n || n > SM_PLAIN_STATE_MAX) {
+        snprintf(err, n_err, "state has %zu bytes, expected %zu", size, sizeof(double) * n);
+        return SM_FAILED;
+    }
+    memcpy(v, buf, sizeof(double) * n);
+    for (size_t i = 0; i < n; ++i)
+        if (!isfinite(v[i])) {
+            snprintf(err, n_err, "state value %zu is not finite", i);
+            return SM_FAILED;
+        }
+    sm_plain_unpack(sm, v);
+    return SM_OK;
+}
+
 /* A plain C model (no settled block to carry over) restores from a state by being built
- * anew for its parameters and given the state: the same for every plain model. */
+ * anew for its parameters and given the state. */
 SmModel *sm_model_from_state(const char *resources, const double *params, const void *state,
                              size_t size, const SmLog *log, char *err, size_t n_err, int *code)
 {

@@ -114,4 +114,14 @@ int sm_provoke_mujoco_error(const SmLog *log, char *err, size_t n_err);
 const char *sm_mujoco_version(void);
 #endif
 
+#if !SM_USES_MUJOCO
+/* A plain C model (no MuJoCo) keeps its state as this many doubles (at most
+ * SM_PLAIN_STATE_MAX) and packs and unpacks it; instance.c does the rest (sizes, finite
+ * values, restore from a state). */
+#define SM_PLAIN_STATE_MAX 64
+size_t sm_plain_state_doubles(void);
+void sm_plain_pack(const SmModel *sm, double *v);
+void sm_plain_unpack(SmModel *sm, const double *v);
+#endif
+
 #endif

@@ -767,52 +767,24 @@ void sm_model_outputs(const SmModel *sm, double *out)
 
 /* State: STATE_DOUBLES doubles, time, x (14), held seat load (6), road (4), road rate (4):
  * FullCarModel.get_state's layout. */
-size_t sm_model_state_size(const SmModel *sm)
-{
-    (void)sm;
-    return sizeof(double) * STATE_DOUBLES;
-}
+size_t sm_plain_state_doubles(void) { return STATE_DOUBLES; }
 
-int sm_model_get_state(SmModel *sm, void *buf, size_t size, const SmLog *log, char *err,
-                       size_t n_err)
+void sm_plain_pack(const SmModel *sm, double *v)
 {
-    (void)log;
-    if (size != sm_model_state_size(sm)) {
-        snprintf(err, n_err, "state buffer of %zu bytes, expected %zu", size,
-                 sm_model_state_size(sm));
-        return SM_FAILED;
-    }
-    double v[STATE_DOUBLES];
     v[0] = sm->time;
     memcpy(v + 1, sm->x, sizeof sm->x);
     memcpy(v + 1 + NX, sm->f, sizeof sm->f);
     memcpy(v + 7 + NX, sm->r, sizeof sm->r);
     memcpy(v + 11 + NX, sm->rdot, sizeof sm->rdot);
-    memcpy(buf, v, sizeof v);
-    return SM_OK;
 }
 
-int sm_model_set_state(SmModel *sm, const void *buf, size_t size, const SmLog *log, char *err,
-                       size_t n_err)
+void sm_plain_unpack(SmModel *sm, const double *v)
 {
-    (void)log;
-    if (size != sm_model_state_size(sm)) {
-        snprintf(err, n_err, "state has %zu bytes, expected %zu", size, sm_model_state_size(sm));
-        return SM_FAILED;
-    }
-    double v[STATE_DOUBLES];
-    memcpy(v, buf, sizeof v);
-    for (int i = 0; i < STATE_DOUBLES; ++i)
-        if (!isfinite(v[i])) {
-            snprintf(err, n_err, "state value %d is not finite", i);
-            return SM_FAILED;
-        }
     sm->time = v[0];
     memcpy(sm->x, v + 1, sizeof sm->x);
     memcpy(sm->f, v + 1 + NX, sizeof sm->f);
     memcpy(sm->r, v + 7 + NX, sizeof sm->r);
     memcpy(sm->rdot, v + 11 + NX, sizeof sm->rdot);
-    return SM_OK;
 }
 
 /* ==================================================================== test exports */
