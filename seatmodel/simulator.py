@@ -33,7 +33,6 @@ import hashlib
 import math
 import os
 import platform
-import struct
 from pathlib import Path
 from typing import Mapping
 
@@ -228,18 +227,13 @@ class Simulator:
         self._data = mujoco.MjData(self.model)
         self._drive = np.arange(6)
         self._h = float(self.model.opt.timestep)
-        self._unpack_settled(self._core.get_state())
-        self.outmap = CoreOutputs(self._core, self.model)
-
-    def _unpack_settled(self, state: bytes) -> None:
-        """The settled block of a model state (``sm_model_get_state``'s layout)."""
-        nstate, nu, nsd = struct.unpack("<3q", state[:24])
-        if (nstate, nu, nsd) != (mujoco.mj_stateSize(self.model, STATE_SPEC), self.model.nu,
-                                 self.model.nsensordata):
+        blocks = model_files.read_settled(model_files.settled_from_state(self._core.get_state()))
+        if tuple(blocks["sizes"]) != (mujoco.mj_stateSize(self.model, STATE_SPEC),
+                                      self.model.nu, self.model.nsensordata):
             raise AssertionError("the core's model and the mujoco package's differ")
-        values = np.frombuffer(state, dtype="<f8", offset=24).astype(np.float64)
-        parts = np.split(values, np.cumsum([nstate, nsd, nstate, nu, 6])[:])
-        _now, _acc, self._state0, self._ctrl0, self._bias, self._sd0 = parts
+        self._state0, self._ctrl0, self._bias, self._sd0 = (
+            blocks[k] for k in model_files.SETTLED_BLOCKS)
+        self.outmap = CoreOutputs(self._core, self.model)
 
     # -- state ---------------------------------------------------------------------------
     def reset(self) -> None:
