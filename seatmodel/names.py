@@ -148,6 +148,10 @@ PID_PREFIX = "pid_"
 HEAD_SPACE_PREFIX = "head_space_"
 SETPOINT_PREFIXES: tuple[str, ...] = (PID_PREFIX, HEAD_SPACE_PREFIX)
 """Postural-control actuators (their setpoints are frozen at the settled posture)."""
+SETTLE_FLOOR_PREFIX = "settle_floor_load_"
+"""Custom numeric ``<prefix><geom>`` = (F_x, F_y), N, seat frame: a static floor load that
+the core's settling applies at that geom's floor contacts while the occupant sinks in
+frictionless there; friction then holds it (``MB_shear``: ``FE``'s floor load)."""
 
 
 def restraint_actuator(point: str, axis: str) -> str:

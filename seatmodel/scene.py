@@ -52,7 +52,7 @@ from .names import (ACC, ANGACC, ANGVEL, AXES, BASE_JOINT, CONTACT, CONTACT_SHAP
                     DRIVE_ACTUATORS, FOAM_FRAME, FORCE, HEAD_CTRL, HEAD_SPACE_REF, OCCUPANT_JOINT,
                     OCCUPANT_ROOT, POS, QUAT, RESTRAINT_POINTS, SEAT_BASE, SEAT_PARTS, SEAT_REF,
                     SEGMENTS_ALL, SEGMENTS_ROT, SIDES, WORLD_REF, head_space_actuator,
-                    pid_actuator, restraint_actuator, restraint_site)
+                    SETTLE_FLOOR_PREFIX, pid_actuator, restraint_actuator, restraint_site)
 from .names import sensor as sensor_name
 
 if TYPE_CHECKING:
@@ -240,6 +240,7 @@ def build_scene(config: ModelConfig, tuning: ModelTuning | None = None) -> Scene
     _contact_shapes(bodies, layout, config.contact_model)
     _occupant_sites(world, bodies, layout)
     _contact_pairs(root, layout, plate_of, config)
+    _settle_floor_loads(root, config)
     if backrest is not None:
         from .seat.backrest import add_plate_couplings
 
@@ -576,6 +577,23 @@ def _pair(contact: ET.Element, geom1: str, geom2: str, mu: float | None) -> None
                   condim="1" if mu is None else "3",
                   friction=f"{mu_attr:.9g} {mu_attr:.9g} 0.005 0.0001 0.0001",
                   solref=CONTACT_SOLREF, solreffriction=FRICTION_SOLREF, solimp=CONTACT_SOLIMP)
+
+
+def _settle_floor_loads(root: ET.Element, config: ModelConfig) -> None:
+    """``MB_shear``: ``FE``'s static floor load on each foot, for the core's settling (a
+    custom numeric per foot, :data:`~seatmodel.names.SETTLE_FLOOR_PREFIX`). MB_shear's feet
+    stick where they land (noslip), so without it the floor's share of the static in-plane
+    load follows from the path of sinking in, not from the seat (docs/one_seat.md)."""
+    if config.contact_model != "MB_shear":
+        return
+    from .control import REFERENCE_BODY
+    from .seat.indentation_table import floor_static
+
+    mass_ratio = config.body_mass_kg / REFERENCE_BODY[0]
+    custom = ET.SubElement(root, "custom")
+    for foot, force in floor_static(config.posture, config.backrest_support).items():
+        ET.SubElement(custom, "numeric", name=f"{SETTLE_FLOOR_PREFIX}{foot}",
+                      data=_fmt(np.asarray(force) * mass_ratio))
 
 
 # --- actuators: seat drive, restraints, postural control ----------------------------------

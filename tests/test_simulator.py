@@ -62,6 +62,51 @@ def test_at_rest_for_body_sizes(contact_model, mass, stature, posture, support):
     _assert_at_rest(r, mass)
 
 
+@pytest.mark.parametrize("posture,support", list(itertools.product(POSTURES, BACKREST_SUPPORTS)))
+def test_mb_shear_rests_on_fe_floor_load(posture, support):
+    """MB_shear's feet carry FE's static in-plane floor load (the indentation table's),
+    not what the path of sinking in left them (their friction sticks, noslip)."""
+    from seatmodel.seat.indentation import floor_static
+    from seatmodel.seat.indentation_table import floor_static as fe_floor_static
+
+    sim = Simulator({"posture": posture, "backrest_support": support},
+                    contact_model="MB_shear")
+    sim.reset()
+    measured, fe = floor_static(sim), fe_floor_static(posture, support)
+    assert set(measured) == set(fe) == {"foot_l", "foot_r"}
+    for foot, force in fe.items():
+        assert measured[foot] == pytest.approx(force, abs=0.05), foot
+
+
+def test_mb_shear_floor_load_scales_with_body_mass():
+    """A 100 kg occupant's feet carry FE's floor load of the reference body times the
+    mass ratio (as the restraints' static forces are scaled)."""
+    from seatmodel.control import REFERENCE_BODY
+    from seatmodel.seat.indentation import floor_static
+    from seatmodel.seat.indentation_table import floor_static as fe_floor_static
+
+    sim = Simulator({"body.mass": 100.0}, contact_model="MB_shear", settled_cache=False)
+    sim.reset()
+    ratio = 100.0 / REFERENCE_BODY[0]
+    measured = floor_static(sim)
+    for foot, force in fe_floor_static("erect", "high").items():
+        assert measured[foot] == pytest.approx([f * ratio for f in force], abs=0.05), foot
+
+
+def test_a_malformed_floor_load_is_a_clear_error():
+    """A settling floor load that is not two numbers for a geom of the model fails the
+    build with a message naming it."""
+    xml = build_scene(ModelConfig(contact_model="MB_shear")).xml
+    name = 'name="settle_floor_load_foot_l" data="'
+    bad = xml.replace(name, name + "1 ")
+    assert bad != xml
+    with pytest.raises(SimulationError, match="settle_floor_load_foot_l"):
+        Simulator(contact_model="MB_shear", xml=bad, settled_cache=False)
+    missing = xml.replace('name="settle_floor_load_foot_l"', 'name="settle_floor_load_nofoot"')
+    with pytest.raises(SimulationError, match="settle_floor_load_nofoot"):
+        Simulator(contact_model="MB_shear", xml=missing, settled_cache=False)
+
+
 def test_static_load_scales_with_body_mass():
     r = _zero_run("MB_shear", duration=1.0, **{"body.mass": 100.0, "body.stature": 1.9})
     assert r["seat.F_z"][0] == pytest.approx(-100.0 * G_STANDARD, rel=0.005)

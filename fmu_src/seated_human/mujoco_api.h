@@ -28,7 +28,7 @@ MJAPI mjfLogHandler _mjPRIVATE_setTlsLogHandler(mjfLogHandler handler);
     X(mj_saveModel) X(mj_deleteModel) X(mj_makeData) X(mj_deleteData) X(mj_resetData)      \
     X(mj_name2id) X(mj_id2name) X(mj_stateSize) X(mj_getState) X(mj_setState)              \
     X(mj_forward) X(mj_step) X(mj_step1) X(mj_step2) X(mju_mulQuat) X(mju_quat2Vel)        \
-    X(mju_quat2Mat)
+    X(mju_quat2Mat) X(mj_contactForce) X(mju_cross) X(mju_zero)
 
 typedef struct {
 #define SM_MUJOCO_MEMBER(f) __typeof__(&f) f;
@@ -65,6 +65,9 @@ extern SmMujocoApi sm_mujoco; /* filled by sm_mujoco_load (platform.c) */
 #define mju_mulQuat (sm_mujoco.mju_mulQuat)
 #define mju_quat2Vel (sm_mujoco.mju_quat2Vel)
 #define mju_quat2Mat (sm_mujoco.mju_quat2Mat)
+#define mj_contactForce (sm_mujoco.mj_contactForce)
+#define mju_cross (sm_mujoco.mju_cross)
+#define mju_zero (sm_mujoco.mju_zero)
 #endif
 #endif
 

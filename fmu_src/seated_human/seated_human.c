@@ -909,20 +909,116 @@ static int freeze_setpoints(SmModel *sm, char *err, size_t n_err)
     return 1;
 }
 
+/* ------------------------------------------------- floor loads while sinking in */
+/* A model may name static floor loads for settling (MB_shear: FE's, seatmodel.scene): a
+ * custom numeric SM_SETTLE_FLOOR_PREFIX<geom> = {F_x, F_y} (N, seat frame). While sinking
+ * in, that geom's contact pairs are frictionless (condim 1) and the geom carries the force
+ * at its contacts' centre of pressure; then its friction returns and, with noslip, holds
+ * the same force, so that the occupant comes to rest on the load path it names. */
+#define MAX_FLOOR_LOADS 8
+typedef struct {
+    int geom, body;
+    double force[2];
+} FloorLoad;
+
+static int floor_loads(const mjModel *m, FloorLoad *loads, char *err, size_t n_err)
+{
+    const size_t np = strlen(SM_SETTLE_FLOOR_PREFIX);
+    int n = 0;
+    for (int i = 0; i < (int)m->nnumeric; ++i) {
+        const char *name = m->names + m->name_numericadr[i];
+        if (strncmp(name, SM_SETTLE_FLOOR_PREFIX, np) != 0) continue;
+        const int g = mj_name2id(m, mjOBJ_GEOM, name + np);
+        if (g < 0 || m->numeric_size[i] != 2 || n == MAX_FLOOR_LOADS) {
+            snprintf(err, n_err, "custom numeric %s: expected two values (N) for a geom of "
+                     "the model, at most %d such loads", name, MAX_FLOOR_LOADS);
+            return -1;
+        }
+        loads[n].geom = g;
+        loads[n].body = m->geom_bodyid[g];
+        loads[n].force[0] = m->numeric_data[m->numeric_adr[i]];
+        loads[n].force[1] = m->numeric_data[m->numeric_adr[i] + 1];
+        ++n;
+    }
+    return n;
+}
+
+/* Each load's force at its geom's centre of pressure over the current contacts (none
+ * before the geom touches). */
+static void apply_floor_loads(const mjModel *m, mjData *d, const FloorLoad *loads, int n)
+{
+    for (int k = 0; k < n; ++k) {
+        double point[3] = {0, 0, 0}, total = 0.0, f6[6];
+        for (int i = 0; i < d->ncon; ++i) {
+            const mjContact *c = d->contact + i;
+            if (c->geom[0] != loads[k].geom && c->geom[1] != loads[k].geom) continue;
+            mj_contactForce(m, d, i, f6);
+            for (int j = 0; j < 3; ++j) point[j] += f6[0] * c->pos[j];
+            total += f6[0];
+        }
+        double *xfrc = d->xfrc_applied + 6 * loads[k].body;
+        for (int j = 0; j < 6; ++j) xfrc[j] = 0.0;
+        if (total <= 0.0) continue;
+        const double force[3] = {loads[k].force[0], loads[k].force[1], 0.0};
+        double arm[3];
+        for (int j = 0; j < 3; ++j) arm[j] = point[j] / total - d->xipos[3 * loads[k].body + j];
+        for (int j = 0; j < 3; ++j) xfrc[j] = force[j];
+        mju_cross(xfrc + 3, arm, force);
+    }
+}
+
+/* condim 1 (sinking in) or back to the model's own on every pair of the loads' geoms. */
+static void floor_pairs_frictionless(mjModel *m, const FloorLoad *loads, int n,
+                                     int *saved_dim, int frictionless)
+{
+    for (int p = 0; p < (int)m->npair; ++p) {
+        int hit = 0;
+        for (int k = 0; k < n; ++k)
+            hit |= m->pair_geom1[p] == loads[k].geom || m->pair_geom2[p] == loads[k].geom;
+        if (!hit) continue;
+        if (frictionless) {
+            saved_dim[p] = m->pair_dim[p];
+            m->pair_dim[p] = 1;
+        } else {
+            m->pair_dim[p] = saved_dim[p];
+        }
+    }
+}
+
 /* Simulator._settle: released 1 mm above the seat, SETTLE_S s of sinking in (the base
- * recentred every simulated second), setpoints frozen twice with one second each. */
+ * recentred every simulated second; floor loads, if the model names any, applied and
+ * the velocities zeroed at the end), setpoints frozen twice with one second each. */
 static int settle(SmModel *sm, char *err, size_t n_err)
 {
-    const mjModel *m = sm->m;
+    mjModel *m = sm->m;
     mjData *d = sm->d;
+    FloorLoad loads[MAX_FLOOR_LOADS];
+    const int n_loads = floor_loads(m, loads, err, n_err);
+    if (n_loads < 0) return 0;
+    int *saved_dim = n_loads ? calloc((size_t)m->npair + 1, sizeof(int)) : NULL;
+    if (n_loads && !saved_dim) {
+        snprintf(err, n_err, "out of memory");
+        return 0;
+    }
     mj_resetData(m, d);
     for (int i = 0; i < N_DRIVE; ++i) sm->bias[i] = 0.0;
     mj_forward(m, d);
     const long per_second = (long)rint(1.0 / m->opt.timestep);
     const long n = (long)rint(SM_SETTLE_S) * per_second;
+    if (n_loads) floor_pairs_frictionless(m, loads, n_loads, saved_dim, 1);
     for (long k = 0; k < n; ++k) {
+        if (n_loads) apply_floor_loads(m, d, loads, n_loads);
         mj_step(m, d);
         if ((k + 1) % per_second == 0) recentre_base(sm);
+    }
+    if (n_loads) {
+        /* friction takes the loads over; the velocities go so that no limit cycle that
+         * sinking in may have started (a back plate's one-sided contact) carries on */
+        floor_pairs_frictionless(m, loads, n_loads, saved_dim, 0);
+        free(saved_dim);
+        mju_zero(d->xfrc_applied, 6 * m->nbody);
+        mju_zero(d->qvel, m->nv);
+        mj_forward(m, d);
     }
     for (int i = 0; i < (int)m->nq; ++i) {
         if (!isfinite(d->qpos[i])) {

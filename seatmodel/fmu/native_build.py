@@ -199,7 +199,8 @@ _TYPES = [
 
 def _config_text() -> str:
     from seatmodel.interface import ENUMERATIONS, SEATED_HUMAN_VARIABLES, SHIPPED_VALUE
-    from seatmodel.names import BASE_JOINT, OCCUPANT_JOINT, SETPOINT_PREFIXES
+    from seatmodel.names import (BASE_JOINT, OCCUPANT_JOINT, SETPOINT_PREFIXES,
+                                 SETTLE_FLOOR_PREFIX)
     from seatmodel.runtime import DISPLACEMENT_LIMIT_M, SENSOR_LIMIT, SETTLE_S
     from seatmodel.steps import REMAINDER_MIN, STEP_TOLERANCE
 
@@ -247,6 +248,8 @@ def _config_text() -> str:
         f"#define SM_OCCUPANT_JOINT {_c_str(OCCUPANT_JOINT)} /* free joint of the occupant */",
         "#define SM_SETPOINT_PREFIXES {" + ", ".join(_c_str(p) for p in SETPOINT_PREFIXES)
         + "} /* actuators whose setpoints settling freezes */",
+        f"#define SM_SETTLE_FLOOR_PREFIX {_c_str(SETTLE_FLOOR_PREFIX)} /* custom numerics: "
+        "floor loads while settling */",
         "",
         "/* position of each parameter in the parameter array (table order) */",
         *par_macros,

@@ -28,7 +28,9 @@ load of the settled ``FE`` occupant (nothing here is fitted to a response).
 3. **FE's static in-plane forces** at the restraint points: the pan shear restraints' forces
    and lengths, and per patch shape the foam's in-plane force on it and the settled shift of
    its body point: ``MB_shear``'s restraints carry the same static forces at the ``FE``
-   occupant's pose, so that both occupants sit on the seat with the same load paths.
+   occupant's pose, so that both occupants sit on the seat with the same load paths; and
+   the floor's in-plane force on each foot (:func:`floor_static`), which ``MB_shear``'s
+   settling puts on its feet, so that the floor's share of that load path is ``FE``'s too.
 
 The foam is linear elastic (Saint Venant-Kirchhoff), so stiffness and damping are stored per
 Pa of Young's modulus and scaled by the occupant's modulus (:func:`patch_values`). The
@@ -191,6 +193,30 @@ def contact_patch(posture: str, support: str, sim=None) -> list[PatchContact]:
     return sorted(out, key=lambda p: p.name)
 
 
+def floor_static(sim) -> dict[str, list[float]]:
+    """The floor's in-plane force on each foot of the settled occupant ``sim`` (a
+    :class:`~seatmodel.simulator.Simulator` at t = 0): foot geom -> [F_x, F_y] (N, seat
+    frame), summed over its floor contacts."""
+    import mujoco
+
+    m, d = sim.model, sim.data
+    seat, floor = m.body("seat").id, m.geom("floor").id
+    rot = d.xmat[seat].reshape(3, 3)
+    out: dict[str, np.ndarray] = {}
+    f6 = np.zeros(6)
+    for i in range(d.ncon):
+        c = d.contact[i]
+        if floor not in (c.geom[0], c.geom[1]) or min(c.geom) < 0:
+            continue
+        foot = int(c.geom[1] if c.geom[0] == floor else c.geom[0])
+        mujoco.mj_contactForce(m, d, i, f6)
+        # the first geom's force on the second is +f (contact_patch)
+        sign = 1.0 if c.geom[1] == foot else -1.0
+        force = sign * (c.frame.reshape(3, 3).T @ f6[:3]) @ rot
+        out[m.geom(foot).name] = out.get(m.geom(foot).name, np.zeros(3)) + force
+    return {name: [float(f[0]), float(f[1])] for name, f in sorted(out.items())}
+
+
 # ------------------------------------------------------------------------- the patch test
 def _indenters(world: ET.Element, actuator: ET.Element, patch: list[PatchContact]) -> None:
     from ..scene import CONTACT_SOLIMP
@@ -346,7 +372,7 @@ def _entry(posture: str, support: str, sim, foam: FoamParams) -> dict:
         a = m.actuator(name).id
         pan[name[len("restraint_"):]] = [float(d.actuator_force[a]), float(d.actuator_length[a])]
     return {"young_modulus_pa": e, "frequency_hz": test.frequency_hz, "shapes": shapes,
-            "couplings": couplings, "pan_static": pan}
+            "couplings": couplings, "pan_static": pan, "floor_static": floor_static(sim)}
 
 
 def measure_table(path, passes: int = 2, log=print) -> dict:

@@ -122,6 +122,12 @@ def pan_static(posture: str, support: str, table: dict | None = None) -> dict:
     return {k: tuple(v) for k, v in table_entry(posture, support, table)["pan_static"].items()}
 
 
+def floor_static(posture: str, support: str, table: dict | None = None) -> dict:
+    """FE's static floor load on the reference occupant's feet: foot geom -> (F_x, F_y)
+    (N, seat frame; :func:`seatmodel.seat.indentation.floor_static`)."""
+    return {k: tuple(v) for k, v in table_entry(posture, support, table)["floor_static"].items()}
+
+
 def shear_ratios(table: dict | None = None) -> dict[str, float]:
     """The foam's shear-to-normal stiffness ratio under a face contact (the patch of
     :data:`RATIO_REFERENCE`): ``x`` up the face, ``y`` lateral."""
