@@ -19,7 +19,7 @@ def paper_findings(lab_runs):
 @pytest.mark.xfail(strict=True, reason=(
     "three quarters hold (one seat, MB backrest from FE's patch, MB_shear identified from FE, "
     "2026-12-18): MB_friction's trunk pitch (1.00e-3 against MB_shear 2.27e-3 and FE 2.39e-3 "
-    "rad/(m/s2)), trunk roll (0.86e-3 against 3.02e-3 and 2.93e-3) and head roll (0.0174 "
+    "rad/(m/s2)), trunk roll (0.87e-3 against 3.03e-3 and 2.93e-3) and head roll (0.0174 "
     "against 0.0267 and 0.0266) are the lowest, its head pitch in fore-aft is not (0.0176 "
     "against 0.0145 and 0.0144)"))
 def test_finding_1_friction_restricts_rotation(paper_findings):
@@ -63,7 +63,7 @@ def test_lateral_half_of_finding_4(paper_findings):
 
 @pytest.mark.xfail(strict=True, reason=(
     "not reproduced (one seat, MB backrest from FE's patch, 2026-12-18): a low "
-    "backrest gives 4.5 times the head pitch of a high one in fore-aft excitation (0.066 "
+    "backrest gives 4.6 times the head pitch of a high one in fore-aft excitation (0.067 "
     "against 0.0145 rad/(m/s2)); "
     "the postural gains, which no fore-aft human data calibrate, are those of the high one"))
 def test_lower_back_support_reduces_head_motion_fore_aft(lab_runs):

@@ -87,6 +87,7 @@ def _assert_fidelity(result):
     ("erect", "high", 0.3),     # identified here (with FE's 0.3 m/s2 runs)
     ("erect", "high", 1.0),     # prediction: another amplitude
     ("slouched", "low", 0.3),   # prediction: a configuration left out of the identification
+    ("erect", "low", 0.3),      # prediction: another, since MB_shear settles on FE's floor load
 ])
 def test_mb_shear_is_fes_reduced_model(lab_runs, posture, support, rms):
     """With the shipped defaults MB_shear gives FE's transmissibility: translations within
