@@ -112,17 +112,23 @@ def test_built_fmu_passes_and_writes_junit(project_fmus, tmp_path, fmu, version)
     rows = _rows(res.stdout)
     assert set(rows) == _expected() and len(rows) == 39  # 3 contact models x 13 outputs
     assert all(status == "ok" for _, status in rows.values())
-    assert max(r for r, _ in rows.values()) < 1e-9  # the native FMU is the model: ~1e-14
+    # the native FMU is the model the references were taken on: 0 on the machine that took
+    # them, rounding of another compiler or CPU elsewhere
+    assert max(r for r, _ in rows.values()) < 1e-9
     testcases = _junit(junit)
     assert len(testcases) == len(rows)
     assert {(tc.get("classname").split(".", 1)[1], tc.get("name")) for tc in testcases} \
         == set(rows)
     assert not any(tc.find("failure") is not None or tc.find("error") is not None
                    for tc in testcases)
-    # the tolerance is applied: far below the FMU's rounding, some output fails
-    tight = _check(project_fmus[fmu], "--tolerance", "1e-16")
+    # the tolerance is applied: the pan's damping changed by 1e-9 of itself moves the outputs
+    # by about 1e-9 of their rms (measured: at most 8.9e-10), which fails a tolerance of
+    # 1e-16 and passes the default
+    nudged = _altered(project_fmus[fmu], tmp_path / "nudged.fmu", "damping", 1 + 1e-9)
+    tight = _check(nudged, "--tolerance", "1e-16")
     assert tight.returncode == 1, tight.stdout + tight.stderr
     assert any(s == "FAIL" for _, s in _rows(tight.stdout).values())
+    assert _check(nudged).returncode == 0
 
 
 @pytest.mark.integration

@@ -992,16 +992,22 @@ size_t sm_model_state_size(const SmModel *sm)
     return sizeof(double) * sm_plain_state_doubles();
 }
 
+/* Whether ``size`` bytes hold a plain model's state of n doubles; if not, ``err`` says how
+ * many bytes ``what`` should have. */
+static int plain_state_fits(size_t size, size_t n, const char *what, char *err, size_t n_err)
+{
+    if (n <= SM_PLAIN_STATE_MAX && size == sizeof(double) * n) return 1;
+    snprintf(err, n_err, "%s of %zu bytes, expected %zu", what, size, sizeof(double) * n);
+    return 0;
+}
+
 int sm_model_get_state(SmModel *sm, void *buf, size_t size, const SmLog *log, char *err,
                        size_t n_err)
 {
     (void)log;
     const size_t n = sm_plain_state_doubles();
     double v[SM_PLAIN_STATE_MAX];
-    if (size != sizeof(double) * n || n > SM_PLAIN_STATE_MAX) {
-        snprintf(err, n_err, "state buffer of %zu bytes, expected %zu", size, sizeof(double) * n);
-        return SM_FAILED;
-    }
+    if (!plain_state_fits(size, n, "state buffer", err, n_err)) return SM_FAILED;
     sm_plain_pack(sm, v);
     memcpy(buf, v, sizeof(double) * n);
     return SM_OK;
@@ -1013,10 +1019,7 @@ int sm_model_set_state(SmModel *sm, const void *buf, size_t size, const SmLog *l
     (void)log;
     const size_t n = sm_plain_state_doubles();
     double v[SM_PLAIN_STATE_MAX];
-    if (size != sizeof(double) * n || n > SM_PLAIN_STATE_MAX) {
-        snprintf(err, n_err, "state has %zu bytes, expected %zu", size, sizeof(double) * n);
-        return SM_FAILED;
-    }
+    if (!plain_state_fits(size, n, "state", err, n_err)) return SM_FAILED;
     memcpy(v, buf, sizeof(double) * n);
     for (size_t i = 0; i < n; ++i)
         if (!isfinite(v[i])) {
