@@ -143,6 +143,19 @@ def _settled_fe(posture: str, support: str):
     return sim
 
 
+def _contact_on(m, d, i: int, geom: int, f6: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
+    """Contact ``i`` as it acts on ``geom`` (one of its two objects): normal load (N), unit
+    normal and force (N, world frame). The contact normal points from the first object to
+    the second and the first's force on the second is +f, so the force on ``geom`` is +f
+    when it is second and -f when it is first (``f6``: scratch for mj_contactForce)."""
+    import mujoco
+
+    mujoco.mj_contactForce(m, d, i, f6)
+    frame = d.contact[i].frame.reshape(3, 3)
+    sign = 1.0 if d.contact[i].geom[1] == geom else -1.0
+    return float(f6[0]), sign * frame[0], sign * (frame.T @ f6[:3])
+
+
 def contact_patch(posture: str, support: str, sim=None) -> list[PatchContact]:
     """The back shapes the settled default ``FE`` occupant rests on (see the module doc)."""
     import mujoco
@@ -159,18 +172,13 @@ def contact_patch(posture: str, support: str, sim=None) -> list[PatchContact]:
         if c.flex[0] < 0 and c.flex[1] < 0:
             continue
         g = int(c.geom[0] if c.geom[0] >= 0 else c.geom[1])
-        mujoco.mj_contactForce(m, d, i, f6)
-        frame = c.frame.reshape(3, 3)
-        # the contact normal points from the first object to the second; the force of the
-        # first on the second is +f, so the foam's force on the shape is +f when the shape is
-        # second and -f when it is first
-        sign = 1.0 if c.geom[1] == g else -1.0
+        load, normal, force = _contact_on(m, d, i, g, f6)
         e = acc.setdefault(g, {"load": 0.0, "nrm": np.zeros(3), "pt": np.zeros(3),
                                "force": np.zeros(3)})
-        e["load"] += f6[0]
-        e["nrm"] += sign * frame[0] * f6[0]
-        e["pt"] += f6[0] * c.pos
-        e["force"] += sign * (frame.T @ f6[:3])
+        e["load"] += load
+        e["nrm"] += normal * load
+        e["pt"] += load * c.pos
+        e["force"] += force
     out = []
     for g, e in acc.items():
         if e["load"] < MIN_PATCH_LOAD_N:
@@ -197,8 +205,6 @@ def floor_static(sim) -> dict[str, list[float]]:
     """The floor's in-plane force on each foot of the settled occupant ``sim`` (a
     :class:`~seatmodel.simulator.Simulator` at t = 0): foot geom -> [F_x, F_y] (N, seat
     frame), summed over its floor contacts."""
-    import mujoco
-
     m, d = sim.model, sim.data
     seat, floor = m.body("seat").id, m.geom("floor").id
     rot = d.xmat[seat].reshape(3, 3)
@@ -209,10 +215,7 @@ def floor_static(sim) -> dict[str, list[float]]:
         if floor not in (c.geom[0], c.geom[1]) or min(c.geom) < 0:
             continue
         foot = int(c.geom[1] if c.geom[0] == floor else c.geom[0])
-        mujoco.mj_contactForce(m, d, i, f6)
-        # the first geom's force on the second is +f (contact_patch)
-        sign = 1.0 if c.geom[1] == foot else -1.0
-        force = sign * (c.frame.reshape(3, 3).T @ f6[:3]) @ rot
+        force = _contact_on(m, d, i, foot, f6)[2] @ rot
         out[m.geom(foot).name] = out.get(m.geom(foot).name, np.zeros(3)) + force
     return {name: [float(f[0]), float(f[1])] for name, f in sorted(out.items())}
 
