@@ -13,15 +13,18 @@ that brings ``MB_shear``'s response closest to ``FE``'s, with the same occupant 
 - Candidate: ``MB_shear``'s linear model (:func:`seatmodel.linearize`) with the restraint
   parameters set to seat value times factor, at the reference's frequencies.
 - Outputs: pelvis, trunk and head translation in the excitation axis and rotation (pitch in x
-  and z, roll in y), 0.5-8 Hz, bins where ``FE``'s coherence exceeds :data:`MIN_COHERENCE`.
+  and z, roll in y), and in z the seat force (the apparent mass), 0.5-8 Hz, bins where
+  ``FE``'s coherence exceeds :data:`MIN_COHERENCE`.
 - Misfit: the mean over outputs of the mean squared relative difference of ``|H|``; searched
   over the logarithms of the factors within :data:`FACTOR_BOUNDS` (``scipy.optimize.
   least_squares``, from factors 1). Reported per output: the mean relative difference of
   ``|H|`` over the band, the paper's and the acceptance's measure.
 
-The factors are identified on :data:`IDENTIFIED_ON` (the default occupant's configuration)
-and shipped for every configuration: the other postures and backrest heights are predictions
-(tests and ``docs/one_seat.md``).
+The shared factors are identified on :data:`IDENTIFIED_ON` (the default occupant's
+configuration) and shipped for every configuration but those of :data:`OWN_FACTORS_ON`, which
+the shared set does not serve (measured, ``docs/one_seat.md``) and which get factors
+identified on themselves alone: a table, as the indentation's. Every other configuration is a
+prediction (tests and ``docs/one_seat.md``).
 """
 
 from __future__ import annotations
@@ -33,7 +36,7 @@ from typing import Callable, Mapping, Sequence
 
 import numpy as np
 
-from .seat.restraints import PARAMETER_NAMES, RECORD_FILE, physical_values
+from .seat.restraints import PARAMETER_NAMES, RECORD_FILE, configuration_key, physical_values
 
 #: Fitted outputs per excitation axis: (translations, rotations) names.
 FIT_OUTPUTS: dict[str, tuple[str, ...]] = {
@@ -42,16 +45,20 @@ FIT_OUTPUTS: dict[str, tuple[str, ...]] = {
     "y": ("pelvis.a_y", "trunk.a_y", "head.a_y", "pelvis.alpha_x", "trunk.alpha_x",
           "head.alpha_x"),
     "z": ("pelvis.a_z", "trunk.a_z", "head.a_z", "pelvis.alpha_y", "trunk.alpha_y",
-          "head.alpha_y"),
+          "head.alpha_y", "seat.F_z"),
 }
 FIT_BAND_HZ = (0.5, 8.0)
 MIN_COHERENCE = 0.9
 #: Factors on the seat values are searched within these bounds.
 FACTOR_BOUNDS = (0.1, 10.0)
+#: Finite-difference step of the fit's Jacobian, in the logarithm of a factor (5 %).
+FD_STEP = 0.05
 REFERENCE_DURATION_S = 60.0
 REFERENCE_RMS = 0.3
 #: The configurations (posture, backrest support) the factors are identified on.
 IDENTIFIED_ON: tuple[tuple[str, str], ...] = (("erect", "high"),)
+#: The configurations identified on their own (each alone), in place of the shared factors.
+OWN_FACTORS_ON: tuple[tuple[str, str], ...] = (("slouched", "middle"), ("slouched", "high"))
 
 
 @dataclass(frozen=True)
@@ -119,10 +126,6 @@ def fe_reference(posture: str = "erect", backrest_support: str = "high", *,
     """``FE`` run in x, y and z on the reference signal; H1 transmissibility per output."""
     return reference_of(posture, backrest_support,
                         lab_runs("FE", posture, backrest_support, rms, seed=seed))
-
-
-def _key(posture: str, support: str) -> str:
-    return f"{posture}/{support}"
 
 
 def _pairs(reference: Reference, response: Callable[[np.ndarray, str, str], np.ndarray]):
@@ -217,13 +220,33 @@ def fit_restraints(references: Sequence[Reference], *, max_evaluations: int = 12
         return r
 
     def errors(f: Mapping[str, float]) -> dict[str, dict[str, float]]:
-        return {_key(ref.posture, ref.backrest_support):
+        return {configuration_key(ref.posture, ref.backrest_support):
                 relative_errors(ref, candidate(ref.posture, ref.backrest_support, f))
                 for ref in references}
 
+    last: dict = {}
+
+    def cached(z: np.ndarray) -> np.ndarray:
+        if "z" not in last or not np.array_equal(last["z"], z):
+            last["z"], last["r"] = z.copy(), residuals(z)
+        return last["r"]
+
+    def jacobian(z: np.ndarray) -> np.ndarray:
+        # Forward differences of FD_STEP in the log factor (backward at an upper bound).
+        # scipy's own relative step is |z| times diff_step, which at factors 1 (z = 0)
+        # falls back to 1.5e-8: a Jacobian of the linear model's rounding noise.
+        r = cached(z)
+        jac = np.empty((len(r), len(z)))
+        for j in range(len(z)):
+            step = FD_STEP if z[j] + FD_STEP <= hi[j] else -FD_STEP
+            zj = z.copy()
+            zj[j] += step
+            jac[:, j] = (residuals(zj) - r) / step
+        return jac
+
     z0 = np.zeros(len(PARAMETER_NAMES))
-    r0 = residuals(z0)
-    res = least_squares(residuals, z0, bounds=(lo, hi), diff_step=0.05, x_scale=1.0,
+    r0 = cached(z0)
+    res = least_squares(cached, z0, jac=jacobian, bounds=(lo, hi), x_scale=1.0,
                         max_nfev=max_evaluations, xtol=1e-3, ftol=1e-3)
     best = factors_of(res.x)
     n_out = _n_outputs(references)
@@ -236,8 +259,16 @@ def _n_outputs(references: Sequence[Reference]) -> int:
     return sum(len(h) for ref in references for _, h, _ in ref.by_axis.values())
 
 
-def fit_record(fit: RestraintFit) -> dict:
-    """JSON-ready record of ``fit`` (``data/calibrated/mb_shear_restraints.json``)."""
+def fit_record(fit: RestraintFit, own: Sequence[RestraintFit] = ()) -> dict:
+    """JSON-ready record (``data/calibrated/mb_shear_restraints.json``) of the shared ``fit``
+    and, under ``"configurations"``, of the fits of configurations identified on their own."""
+    record = _fit_entry(fit)
+    record["configurations"] = {configuration_key(*f.identified_on[0]): _fit_entry(f)
+                                for f in own}
+    return record
+
+
+def _fit_entry(fit: RestraintFit) -> dict:
     return {"factors": fit.factors,
             "identified_on": [list(c) for c in fit.identified_on],
             "about": "MB_shear's point restraints identified from FE (seatmodel.reduction): "
@@ -329,9 +360,11 @@ def fidelity_report(cases=FIDELITY_CASES, log: Callable[[str], None] = print) ->
         rows.append((label, fidelity(lab_runs("FE", posture, support, rms),
                                      lab_runs("MB_shear", posture, support, rms))))
     ident = ", ".join(f"{p} / {s}" for p, s in IDENTIFIED_ON)
+    own = ", ".join(f"{p} / {s}" for p, s in OWN_FACTORS_ON)
     return (f"MB_shear against FE, {REFERENCE_DURATION_S:g} s random runs (seed 0) through "
-            f"seatmodel.simulate; restraints identified on {ident} at {REFERENCE_RMS:g} m/s² "
-            "(every other column is a prediction); bold: outside the limit.\n\n"
+            f"seatmodel.simulate; shared restraint factors identified on {ident}, "
+            f"{own or 'no configuration'} on their own, at {REFERENCE_RMS:g} m/s² (every "
+            "other column is a prediction); bold: outside the limit.\n\n"
             + fidelity_markdown(rows))
 
 
@@ -351,14 +384,16 @@ def main(argv: Sequence[str] | None = None) -> None:
         Path(args.fidelity).write_text(text)
         print(text)
         return
-    refs = [fe_reference(p, s) for p, s in IDENTIFIED_ON]
-    fit = fit_restraints(refs)
+    shared = fit_restraints([fe_reference(p, s) for p, s in IDENTIFIED_ON])
+    own = [fit_restraints([fe_reference(p, s)]) for p, s in OWN_FACTORS_ON]
     path = resources.files("seatmodel").joinpath("data", "calibrated", RECORD_FILE)
-    path.write_text(json.dumps(fit_record(fit), indent=1) + "\n")
-    for key, errs in fit.error_after.items():
-        print(key, " ".join(f"{k}={100 * v:.1f}%" for k, v in errs.items()))
-    print(f"misfit {fit.misfit_start:.4f} -> {fit.misfit:.4f} ({fit.evaluations} evaluations, "
-          f"{fit.wall_s:.0f} s); factors written to {path}")
+    path.write_text(json.dumps(fit_record(shared, own), indent=1) + "\n")
+    for fit in (shared, *own):
+        for key, errs in fit.error_after.items():
+            print(key, " ".join(f"{k}={100 * v:.1f}%" for k, v in errs.items()))
+        print(f"misfit {fit.misfit_start:.4f} -> {fit.misfit:.4f} ({fit.evaluations} "
+              f"evaluations, {fit.wall_s:.0f} s)")
+    print(f"factors written to {path}")
 
 
 if __name__ == "__main__":

@@ -6,8 +6,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from seatmodel.reduction import (FIT_OUTPUTS, IDENTIFIED_ON, Reference, _residuals, candidate,
-                                 fidelity, reference_of, relative_errors)
+from seatmodel.reduction import (FIT_OUTPUTS, IDENTIFIED_ON, OWN_FACTORS_ON, Reference,
+                                 _residuals, candidate, fidelity, reference_of, relative_errors)
 from seatmodel.seat.restraints import PARAMETER_NAMES, load_record
 
 
@@ -37,7 +37,7 @@ def test_misfit_and_relative_error_measure_magnitude_ratio():
     assert np.all(_residuals(ref, _Scaled(ref, 1.0)) == 0.0)
     # the residuals' sum of squares is the sum over outputs of each one's mean square
     r = _residuals(ref, _Scaled(ref, 1.25))
-    assert float(r @ r) == pytest.approx(len(FIT_OUTPUTS) * 6 * 0.25 ** 2)
+    assert float(r @ r) == pytest.approx(sum(map(len, FIT_OUTPUTS.values())) * 0.25 ** 2)
     err = relative_errors(ref, _Scaled(ref, 1.25))
     assert set(err) == {f"{a}:{o}" for a, outs in FIT_OUTPUTS.items() for o in outs}
     assert all(v == pytest.approx(0.25) for v in err.values())
@@ -52,6 +52,17 @@ def test_the_record_identified_every_restraint_factor_and_improved_the_misfit():
     before = record["mean_relative_difference_before"]["erect/high"]
     assert set(after) == set(before) == {f"{a}:{o}" for a, outs in FIT_OUTPUTS.items()
                                          for o in outs}
+
+
+def test_configurations_identified_on_their_own_are_in_the_record_and_improved():
+    own = load_record()["configurations"]
+    assert set(own) == {f"{p}/{s}" for p, s in OWN_FACTORS_ON}
+    assert not set(OWN_FACTORS_ON) & set(IDENTIFIED_ON)
+    for key, entry in own.items():
+        assert set(entry["factors"]) == set(PARAMETER_NAMES)
+        assert [tuple(c) for c in entry["identified_on"]] == [tuple(key.split("/"))]
+        assert 0.0 < entry["misfit"] < entry["misfit_start"]
+        assert set(entry["mean_relative_difference_after"]) == {key}
 
 
 @pytest.mark.slow
@@ -88,10 +99,13 @@ def _assert_fidelity(result):
     ("erect", "high", 1.0),     # prediction: another amplitude
     ("slouched", "low", 0.3),   # prediction: a configuration left out of the identification
     ("erect", "low", 0.3),      # prediction: another, since MB_shear settles on FE's floor load
+    ("slouched", "middle", 0.3),  # identified on its own (OWN_FACTORS_ON)
+    ("slouched", "high", 0.3),    # identified on its own
 ])
 def test_mb_shear_is_fes_reduced_model(lab_runs, posture, support, rms):
-    """With the shipped defaults MB_shear gives FE's transmissibility: translations within
-    15 %, pitch and roll within 25 % (mean relative |H| difference, 0.5-8 Hz, FE coherent),
-    vertical seat-to-head and apparent-mass peaks within 10 % and 0.5 Hz."""
+    """With the shipped defaults (the shared factors, or a configuration's own) MB_shear
+    gives FE's transmissibility: translations within 15 %, pitch and roll within 25 % (mean
+    relative |H| difference, 0.5-8 Hz, FE coherent), vertical seat-to-head and
+    apparent-mass peaks within 10 % and 0.5 Hz."""
     _assert_fidelity(fidelity(_runs(lab_runs, "FE", posture, support, rms),
                               _runs(lab_runs, "MB_shear", posture, support, rms)))

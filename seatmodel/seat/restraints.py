@@ -13,8 +13,9 @@ the seat it stands in for (:func:`physical_values`, no fitting):
   the shares of the foam's stiffness.
 
 ``python -m seatmodel.reduction`` then identifies one factor per point, direction and
-quantity from ``FE``'s responses (:data:`RECORD_FILE`); the shipped default of a restraint is
-its seat value times its factor (:func:`default_values`). The FMU parameters
+quantity from ``FE``'s responses (:data:`RECORD_FILE`): one set shared by every configuration,
+and a set of its own for each configuration the shared one does not serve; the shipped default
+of a restraint is its seat value times its factor (:func:`default_values`). The FMU parameters
 ``restraint.<point>.stiffness_<axis>`` and ``restraint.<point>.damping_<axis>`` override it;
 their start value :data:`SHIPPED` (-1) means "the shipped value of this posture and backrest
 height". ``restraint.stiffness`` / ``restraint.damping`` (the contract's first pair), when
@@ -96,19 +97,29 @@ def load_record() -> dict:
     return json.loads(path.read_text())
 
 
-def factors(record: Mapping | None = None) -> dict[str, float]:
-    """The identified factor of every restraint parameter (1 where the record has none)."""
+def configuration_key(posture: str, support: str) -> str:
+    """``"<posture>/<support>"``: how the record names a configuration."""
+    return f"{posture}/{support}"
+
+
+def factors(record: Mapping | None = None, posture: str | None = None,
+            support: str | None = None) -> dict[str, float]:
+    """The identified factor of every restraint parameter (1 where the record has none):
+    the configuration's own where the record has them (``"configurations"``), else the
+    shared set (``"factors"``)."""
     record = load_record() if record is None else record
-    found = record.get("factors", {})
+    own = record.get("configurations", {}).get(configuration_key(str(posture), str(support)))
+    found = (own if own is not None else record).get("factors", {})
     return {name: float(found.get(name, 1.0)) for name in PARAMETER_NAMES}
 
 
 def default_values(posture: str, support: str, tuning, table: dict | None = None,
                    record: Mapping | None = None) -> dict[str, float]:
-    """The shipped value of every restraint parameter: seat value times identified factor,
-    to the 9 significant digits the MJCF prints (so that a parameter set to its shipped value
-    and the shipped model are the same model, in both runtimes)."""
-    f = factors(record)
+    """The shipped value of every restraint parameter: seat value times identified factor
+    (:func:`factors` of this configuration), to the 9 significant digits the MJCF prints (so
+    that a parameter set to its shipped value and the shipped model are the same model, in
+    both runtimes)."""
+    f = factors(record, posture, support)
     return {n: float(f"{v * f[n]:.9g}")
             for n, v in physical_values(posture, support, tuning, table).items()}
 

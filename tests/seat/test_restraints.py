@@ -46,6 +46,19 @@ def test_shipped_values_are_seat_values_times_the_identified_factors():
         assert shipped[name] == float(f"{shipped[name]:.9g}")  # as the MJCF prints it
 
 
+def test_a_configuration_with_factors_of_its_own_ships_them_the_others_the_shared_set():
+    record = {"factors": {n: 2.0 for n in PARAMETER_NAMES},
+              "configurations": {"slouched/middle": {"factors": {n: 0.5 for n in PARAMETER_NAMES}}}}
+    for posture, support, factor in (("slouched", "middle", 0.5), ("erect", "high", 2.0),
+                                     ("slouched", "high", 2.0)):
+        tuning = model_tuning(posture, "MB_shear", support)
+        seat = physical_values(posture, support, tuning)
+        shipped = default_values(posture, support, tuning, record=record)
+        for name in PARAMETER_NAMES:
+            assert shipped[name] == pytest.approx(seat[name] * factor, rel=1e-8), name
+    assert factors(record) == {n: 2.0 for n in PARAMETER_NAMES}  # no configuration: shared
+
+
 def test_resolve_shipped_own_and_legacy_values():
     defaults = {n: 1000.0 + k for k, n in enumerate(PARAMETER_NAMES)}
     cfg = model_config({})
