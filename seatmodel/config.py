@@ -2,15 +2,14 @@
 
 Parameter names, units, ranges, defaults and enumeration items are those of the contract
 (:data:`seatmodel.interface.PARAMETERS`; enumeration items from :mod:`seatmodel.names`),
-read from those tables and written nowhere else. :func:`check_parameter` is the one check of a
-parameter value: :func:`model_config` (the Python API's parameter dictionaries) and
-:class:`ModelConfig` itself (however it is made) apply it; the FMU's C runtime applies the
-same table's min/max, generated into its ``config.h``.
+read from those tables and written nowhere else. A parameter value is checked by the FMU's C
+core (its ``config.h`` holds the same table's min/max): :func:`check_parameter` passes it
+there, and :func:`model_config` (the Python API's parameter dictionaries) and
+:class:`ModelConfig` itself (however it is made) apply it.
 """
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Mapping
 
@@ -37,13 +36,16 @@ FIELD_OF.update({name: name.replace(".", "_") for name in PARAMETER_BY_NAME
 
 
 def check_parameter(name: str, value: object) -> str | float:
-    """Check one FMU-named parameter against the contract's table; return its value as
-    :class:`ModelConfig` holds it (an enumeration's item name, a float).
+    """Check one FMU-named parameter; return its value as :class:`ModelConfig` holds it (an
+    enumeration's item name, a float).
 
-    Enumerations accept the item name (``"MB_shear"``) or its value (``2``). Raises
-    ``ValueError`` naming the parameter for an unknown name, a non-finite value or a value
-    outside the parameter's min/max.
+    Enumerations accept the item name (``"MB_shear"``) or its value (``2``). What a value may
+    be is the FMU's C core's check (:func:`seatmodel.core.check_parameter`: the same words as
+    the FMU's log); here only what C does not see: the parameter's name, a value's Python
+    type and an enumeration's item names. Raises ``ValueError`` naming the parameter.
     """
+    from .core import check_parameter as core_check  # noqa: PLC0415 - loads the core
+
     var = PARAMETER_BY_NAME.get(name)
     if var is None:
         raise ValueError(f"unknown parameter {name!r}; known: {', '.join(PARAMETER_BY_NAME)}")
@@ -52,30 +54,29 @@ def check_parameter(name: str, value: object) -> str | float:
             value = int(value)
         if not isinstance(value, (str, int)) or isinstance(value, bool):
             raise ValueError(f"parameter {name!r} must be an item name or value, got {value!r}")
-        try:
-            return enum_name(var.declared_type, value)  # type: ignore[arg-type]
-        except ValueError as exc:
-            raise ValueError(f"parameter {name!r}: {exc}") from None
+        if isinstance(value, str):
+            try:
+                return enum_name(var.declared_type, value)  # type: ignore[arg-type]
+            except ValueError as exc:
+                raise ValueError(f"parameter {name!r}: {exc}") from None
+        core_check(name, float(value))
+        return enum_name(var.declared_type, value)  # type: ignore[arg-type]
     if isinstance(value, bool):
         raise ValueError(f"parameter {name!r} must be a number, got {value!r}")
     try:
         x = float(value)  # type: ignore[arg-type]
     except (TypeError, ValueError):
         raise ValueError(f"parameter {name!r} must be a number, got {value!r}") from None
-    if not math.isfinite(x):
-        raise ValueError(f"parameter {name!r} must be finite, got {x}")
-    if var.sentinel is not None and x == var.sentinel:
-        return x
-    low = var.min if var.explicit_min is None else var.explicit_min
-    if not (low <= x <= var.max):  # type: ignore[operator]
-        also = "" if var.sentinel is None else f" (or {var.sentinel}: the shipped value)"
-        raise ValueError(f"parameter {name!r} = {x} {var.unit} is outside its range "
-                         f"[{low}, {var.max}]{also}")
+    core_check(name, x)
     return x
 
 
 def _default(name: str) -> str | float:
-    return check_parameter(name, PARAMETER_BY_NAME[name].start)
+    """The contract's start value (valid by the contract: the FMU starts there)."""
+    var = PARAMETER_BY_NAME[name]
+    if var.kind == "Enumeration":
+        return enum_name(var.declared_type, var.start)  # type: ignore[arg-type]
+    return float(var.start)  # type: ignore[arg-type]
 
 
 @dataclass(frozen=True)

@@ -31,7 +31,7 @@ from .errors import SimulationError
 from .interface import INPUT_NAMES, OUTPUT_NAMES, PARAMETERS
 from .paths import cache_dir, package_dir
 
-__all__ = ["Core", "core_library", "write_packaged_core"]
+__all__ = ["Core", "check_parameter", "core_library", "write_packaged_core"]
 
 CORE_NAME = "libseatcore.so"
 
@@ -53,6 +53,7 @@ _SIGNATURES = {  # name: (result, arguments)
     "smc_outputs": (None, [_P, _DP]),
     "smc_outputs_of": (None, [_P, ctypes.c_longlong, ctypes.c_longlong, _DP, _DP, _DP]),
     "smc_check_inputs": (ctypes.c_int, [ctypes.c_longlong, _DP, _P, _SZ]),
+    "smc_check_parameter": (ctypes.c_int, [_C, _D, _P, _SZ]),
     "smc_run": (ctypes.c_int, [_P, ctypes.c_longlong, _DP, _D, _DP,
                                ctypes.POINTER(ctypes.c_longlong), _P, _SZ]),
 }
@@ -115,6 +116,14 @@ def core_library() -> ctypes.CDLL:
         raise ImportError(f"the core library's tables (inputs, outputs, parameters) {sizes} "
                           f"are not seatmodel's {want}")
     return lib
+
+
+def check_parameter(name: str, value: float) -> None:
+    """Raise ``ValueError`` with the FMU's words (its log message less "; rejected") if the
+    FMU would reject parameter ``name`` set to ``value`` (an enumeration's: its integer)."""
+    err = ctypes.create_string_buffer(_ERR_LEN)
+    if core_library().smc_check_parameter(name.encode(), float(value), err, _ERR_LEN) != SM_OK:
+        raise ValueError(err.value.decode(errors="replace"))
 
 
 def _doubles(a: np.ndarray) -> ctypes.Array:

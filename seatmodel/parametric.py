@@ -36,23 +36,11 @@ import numpy as np
 from .config import FIELD_OF, ModelConfig
 from .control import ModelTuning, model_tuning
 from .interface import PARAMETER_BY_NAME, SHIPPED_VALUE
+from .runtime import FEATURE_NAMES, RESTRAINT_FEATURES
 from .scene import build_scene
 from .seat.restraints import LEGACY, PARAMETER_NAMES as RESTRAINT_PARAMETERS
 from .seat.restraints import default_values, resolve
 
-
-def _feature_name(parameter: str) -> str:
-    return parameter[len("restraint."):].replace(".", "_")
-
-
-RESTRAINT_FEATURES: tuple[str, ...] = tuple(_feature_name(n) for n in RESTRAINT_PARAMETERS)
-"""Features of MB_shear's restraints: the effective value of each restraint parameter
-(:func:`seatmodel.seat.restraints.resolve`; the shipped value where the parameter is -1)."""
-FEATURE_NAMES: tuple[str, ...] = (
-    "stature", "mass", "mass_stature2", "friction", "friction_floor", *RESTRAINT_FEATURES,
-    "dt",
-)
-"""Features of the continuous parameters that the builder's numbers are linear in."""
 
 SLOT = "@@"
 """Marks a parameter-dependent number in the MJCF text of a :class:`ParametricModel`."""

@@ -93,3 +93,44 @@ int sm_input_problem(const SmVariable *v, double x, char *msg, size_t n)
     }
     return 0;
 }
+
+static void enum_text(const SmVariable *v, char *buf, size_t n)
+{
+    const SmEnumeration *e = &SM_ENUMERATIONS[v->enumeration];
+    size_t k = 0;
+    buf[0] = 0;
+    for (int i = 0; i < e->n_items && k < n; ++i)
+        k += (size_t)snprintf(buf + k, n - k, "%s%d %s", i ? ", " : "", i + 1, e->items[i]);
+}
+
+int sm_parameter_problem(const SmVariable *v, double x, const char *text, char *msg, size_t n)
+{
+    if (v->kind == SM_REAL && !isfinite(x)) {
+        snprintf(msg, n, "parameter '%s' set to non-finite value %s", v->name, text);
+        return 1;
+    }
+    if (v->has_sentinel && x == v->sentinel) return 0; /* the configuration's shipped value */
+    int has_lo = v->has_min, has_hi = v->has_max;
+    double lo = v->has_sentinel ? v->explicit_min : v->min, hi = v->max;
+    if (v->kind == SM_ENUMERATION) { /* the items bound the value: 1 .. n_items */
+        const int n_items = SM_ENUMERATIONS[v->enumeration].n_items;
+        lo = (has_lo && lo != 0.0) ? fmax(1.0, lo) : 1.0;
+        hi = has_hi ? fmin((double)n_items, hi) : (double)n_items;
+        has_lo = has_hi = 1;
+    }
+    if (!((has_lo && x < lo) || (has_hi && x > hi))) return 0;
+    if (v->kind == SM_ENUMERATION) {
+        char items[512];
+        enum_text(v, items, sizeof items);
+        snprintf(msg, n, "invalid value %d for enumeration parameter '%s' (%s); allowed: %s",
+                 (int)x, v->name, SM_ENUMERATIONS[v->enumeration].type_name, items);
+    } else if (v->has_sentinel) {
+        snprintf(msg, n, "parameter '%s' = %s %s is outside [%s, %s] (or %s: the shipped value)",
+                 v->name, text, v->unit, sm_bound_repr(v, 1, v->explicit_min).s,
+                 sm_bound_repr(v, v->has_max, v->max).s, sm_bound_repr(v, 1, v->sentinel).s);
+    } else {
+        snprintf(msg, n, "parameter '%s' = %s %s is outside [%s, %s]", v->name, text, v->unit,
+                 sm_bound_repr(v, v->has_min, v->min).s, sm_bound_repr(v, v->has_max, v->max).s);
+    }
+    return 1;
+}

@@ -23,4 +23,9 @@ SmNum sm_bound_repr(const SmVariable *v, int has, double x);
 /* 1 and the problem in msg if input x of v is non-finite or outside [min, max], else 0. */
 int sm_input_problem(const SmVariable *v, double x, char *msg, size_t n);
 
+/* 1 and the problem in msg if parameter value x of v (Integer kinds: an integer; `text`:
+ * the value as given) is non-finite, or neither v's shipped-value sentinel nor within its
+ * range (an enumeration's: its items), else 0. */
+int sm_parameter_problem(const SmVariable *v, double x, const char *text, char *msg, size_t n);
+
 #endif

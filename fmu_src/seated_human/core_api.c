@@ -219,6 +219,23 @@ SM_EXPORT int smc_check_inputs(long long n, const double *inputs, char *err, siz
     return SM_OK;
 }
 
+/* The problem, as the FMU words it, of setting parameter `name` to x (Integer and
+ * Enumeration parameters: an integer x): SM_FAILED and the problem in err (an unknown
+ * name too), else SM_OK. */
+SM_EXPORT int smc_check_parameter(const char *name, double x, char *err, size_t n_err)
+{
+    for (int vr = 0; vr < SM_N_VARIABLES; ++vr) {
+        const SmVariable *v = &SM_VARIABLES[vr];
+        if (v->causality != SM_PARAMETER || strcmp(v->name, name) != 0) continue;
+        char text[48];
+        if (v->kind == SM_REAL) snprintf(text, sizeof text, "%s", sm_py_repr(x).s);
+        else snprintf(text, sizeof text, "%d", (int)x);
+        return sm_parameter_problem(v, x, text, err, n_err) ? SM_FAILED : SM_OK;
+    }
+    snprintf(err, n_err, "unknown parameter '%s'", name);
+    return SM_FAILED;
+}
+
 /* n communication steps of dt s: step k holds inputs[6 k .. 6 k + 5] (checked first, as
  * smc_check_inputs: a bad row is SM_FAILED before its step); after it, the outputs go to
  * outputs[SM_N_OUTPUTS k ...] (outputs may be NULL). *done: steps completed (a step

@@ -601,15 +601,6 @@ static void set_input(Inst *w, const SmVariable *v, double x)
         w->inputs[v->pos] = x;
 }
 
-static void enum_text(const SmVariable *v, char *buf, size_t n)
-{
-    const SmEnumeration *e = &SM_ENUMERATIONS[v->enumeration];
-    size_t k = 0;
-    buf[0] = 0;
-    for (int i = 0; i < e->n_items && k < n; ++i)
-        k += (size_t)snprintf(buf + k, n - k, "%s%d %s", i ? ", " : "", i + 1, e->items[i]);
-}
-
 /* A parameter value x (Integer kinds: already an integer). `text` is the value as the
  * host gave it, for the "fixed" message. */
 static void set_param(Inst *w, const SmVariable *v, double x, const char *text)
@@ -620,40 +611,11 @@ static void set_param(Inst *w, const SmVariable *v, double x, const char *text)
              "%s; value %s rejected", v->name, w->api->exit_init, text);
         return;
     }
-    if (v->kind == SM_REAL && !isfinite(x)) {
-        fail(w, "parameter '%s' set to non-finite value %s; rejected", v->name, text);
-        return;
-    }
-    if (v->has_sentinel && x == v->sentinel) { /* the shipped value of the configuration */
+    char problem[768];
+    if (sm_parameter_problem(v, x, text, problem, sizeof problem))
+        fail(w, "%s; rejected", problem);
+    else
         w->params[v->pos] = x;
-        return;
-    }
-    int has_lo = v->has_min, has_hi = v->has_max;
-    double lo = v->has_sentinel ? v->explicit_min : v->min, hi = v->max;
-    if (v->kind == SM_ENUMERATION) { /* the items bound the value: 1 .. n_items */
-        const int n_items = SM_ENUMERATIONS[v->enumeration].n_items;
-        lo = (has_lo && lo != 0.0) ? fmax(1.0, lo) : 1.0;
-        hi = has_hi ? fmin((double)n_items, hi) : (double)n_items;
-        has_lo = has_hi = 1;
-    }
-    if ((has_lo && x < lo) || (has_hi && x > hi)) {
-        if (v->kind == SM_ENUMERATION) {
-            char items[512];
-            enum_text(v, items, sizeof items);
-            fail(w, "invalid value %d for enumeration parameter '%s' (%s); allowed: %s; "
-                 "rejected", (int)x, v->name, SM_ENUMERATIONS[v->enumeration].type_name, items);
-        } else if (v->has_sentinel) {
-            fail(w, "parameter '%s' = %s %s is outside [%s, %s] (or %s: the shipped value); "
-                 "rejected", v->name, text, v->unit, sm_bound_repr(v, 1, v->explicit_min).s,
-                 sm_bound_repr(v, v->has_max, v->max).s, sm_bound_repr(v, 1, v->sentinel).s);
-        } else {
-            fail(w, "parameter '%s' = %s %s is outside [%s, %s]; rejected", v->name, text,
-                 v->unit, sm_bound_repr(v, v->has_min, v->min).s,
-                 sm_bound_repr(v, v->has_max, v->max).s);
-        }
-        return;
-    }
-    w->params[v->pos] = x;
 }
 
 /* ==================================================================== FMU state */

@@ -201,13 +201,13 @@ def _config_text() -> str:
     from seatmodel.interface import ENUMERATIONS, SEATED_HUMAN_VARIABLES, SHIPPED_VALUE
     from seatmodel.names import (BASE_JOINT, OCCUPANT_JOINT, SETPOINT_PREFIXES,
                                  SETTLE_FLOOR_PREFIX)
-    from seatmodel.runtime import DISPLACEMENT_LIMIT_M, SENSOR_LIMIT, SETTLE_S
+    from seatmodel.runtime import (DISPLACEMENT_LIMIT_M, FEATURE_NAMES, RESTRAINT_FEATURES,
+                                   SENSOR_LIMIT, SETTLE_S)
     from seatmodel.steps import REMAINDER_MIN, STEP_TOLERANCE
 
     table = SEATED_HUMAN_VARIABLES
     enums = list(ENUMERATIONS)
     pos, par_macros, rows, enum_items, enum_rows = _table(table, ENUMERATIONS)
-    from seatmodel.parametric import FEATURE_NAMES, RESTRAINT_FEATURES
     from seatmodel.seat.restraints import LEGACY, PARAMETERS as RESTRAINT_PARAMETERS
 
     par_pos = {v.name: i for i, v in enumerate(v for v in table if v.causality == "parameter")}

@@ -488,14 +488,14 @@ def test_fmu_and_python_api_accept_exactly_the_contracts_parameter_range(human_d
         run.fmu.setReal([vr], [ok])
         assert run.fmu.getReal([vr]) == [ok]
     for bad in (np.nextafter(low, -np.inf), np.nextafter(var.max, np.inf)):
-        with pytest.raises(ValueError, match=f"parameter '{re.escape(name)}' = .* is outside "
-                           f"its range \\[{low}, {var.max}\\]{re.escape(shipped)}"):
+        # the Python API's words are the FMU's (one check, in the C core)
+        words = (f"parameter '{name}' = {float(bad)!r} {var.unit} is outside "
+                 f"[{low!r}, {var.max!r}]{shipped}")
+        with pytest.raises(ValueError, match=f"^{re.escape(words)}$"):
             model_config({name: float(bad)})
-        with pytest.raises(ValueError, match=f"parameter '{re.escape(name)}' = "):
+        with pytest.raises(ValueError, match=f"^{re.escape(words)}$"):
             ModelConfig(**{field: float(bad)})
-        run.expect_error(run.fmu.setReal, [vr], [float(bad)],
-                         match=f"parameter '{name}' = {float(bad)!r} {var.unit} is outside "
-                               f"[{low!r}, {var.max!r}]{shipped}; rejected")
+        run.expect_error(run.fmu.setReal, [vr], [float(bad)], match=f"{words}; rejected")
         assert run.fmu.getReal([vr]) == [var.max]  # the last accepted value is kept
     run.fmu.freeInstance()
 
