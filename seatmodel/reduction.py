@@ -359,12 +359,12 @@ def fidelity_report(cases=FIDELITY_CASES, log: Callable[[str], None] = print) ->
         log(f"fidelity: {label}")
         rows.append((label, fidelity(lab_runs("FE", posture, support, rms),
                                      lab_runs("MB_shear", posture, support, rms))))
-    ident = ", ".join(f"{p} / {s}" for p, s in IDENTIFIED_ON)
-    own = ", ".join(f"{p} / {s}" for p, s in OWN_FACTORS_ON)
+    ident = " and ".join(f"{p} / {s}" for p, s in IDENTIFIED_ON)
+    own = " and ".join(f"{p} / {s}" for p, s in OWN_FACTORS_ON)
     return (f"MB_shear against FE, {REFERENCE_DURATION_S:g} s random runs (seed 0) through "
-            f"seatmodel.simulate; shared restraint factors identified on {ident}, "
-            f"{own or 'no configuration'} on their own, at {REFERENCE_RMS:g} m/s² (every "
-            "other column is a prediction); bold: outside the limit.\n\n"
+            f"seatmodel.simulate; the shared restraint factors identified on {ident}, "
+            f"factors of their own on {own or 'no configuration'}, at {REFERENCE_RMS:g} m/s² "
+            "(every other column is a prediction); bold: outside the limit.\n\n"
             + fidelity_markdown(rows))
 
 
