@@ -1,5 +1,6 @@
 """MB_shear as a reduced model of FE: the measures, the identification's record, and the
-fidelity as a prediction (other amplitudes and configurations than identified)."""
+default occupant's fidelity, at the identified amplitude and another (the other
+configurations: tests/test_reduction_configurations.py)."""
 
 from __future__ import annotations
 
@@ -9,6 +10,8 @@ import pytest
 from seatmodel.reduction import (FIT_OUTPUTS, IDENTIFIED_ON, OWN_FACTORS_ON, Reference,
                                  _residuals, candidate, fidelity, reference_of, relative_errors)
 from seatmodel.seat.restraints import PARAMETER_NAMES, load_record
+
+from fidelity_runs import assert_fidelity, lab_runs_xyz
 
 
 class _Scaled:
@@ -74,38 +77,20 @@ def test_the_record_is_what_the_identification_measures(lab_runs):
     Any change to the identification moves them by far more."""
     record = load_record()
     assert IDENTIFIED_ON == (("erect", "high"),)  # the default occupant: the session's runs
-    ref = reference_of("erect", "high", _runs(lab_runs, "FE", "erect", "high", 0.3))
+    ref = reference_of("erect", "high", lab_runs_xyz(lab_runs, "FE", "erect", "high", 0.3))
     again = relative_errors(ref, candidate(*IDENTIFIED_ON[0], record["factors"]))
     for name, value in record["mean_relative_difference_after"]["erect/high"].items():
         assert again[name] == pytest.approx(value, rel=1e-5, abs=2e-6), name
 
 
-def _runs(lab_runs, contact_model, posture, support, rms):
-    """The session's lab runs in x, y, z (the default occupant's shared with other tests)."""
-    params = {} if (posture, support) == ("erect", "high") else {
-        "posture": posture, "backrest_support": support}
-    return {axis: lab_runs(contact_model, axis, rms=rms, **params) for axis in "xyz"}
-
-
-def _assert_fidelity(result):
-    failed = {k: (result["errors"].get(k), result["vertical"].get(k))
-              for k, ok in result["passes"].items() if not ok}
-    assert not failed, failed
-
-
 @pytest.mark.slow
-@pytest.mark.parametrize("posture,support,rms", [
-    ("erect", "high", 0.3),     # identified here (with FE's 0.3 m/s2 runs)
-    ("erect", "high", 1.0),     # prediction: another amplitude
-    ("slouched", "low", 0.3),   # prediction: a configuration left out of the identification
-    ("erect", "low", 0.3),      # prediction: another, since MB_shear settles on FE's floor load
-    ("slouched", "middle", 0.3),  # identified on its own (OWN_FACTORS_ON)
-    ("slouched", "high", 0.3),    # identified on its own
+@pytest.mark.parametrize("rms", [
+    0.3,  # identified here (with FE's 0.3 m/s2 runs)
+    1.0,  # prediction: another amplitude
 ])
-def test_mb_shear_is_fes_reduced_model(lab_runs, posture, support, rms):
-    """With the shipped defaults (the shared factors, or a configuration's own) MB_shear
-    gives FE's transmissibility: translations within 15 %, pitch and roll within 25 % (mean
-    relative |H| difference, 0.5-8 Hz, FE coherent), vertical seat-to-head and
-    apparent-mass peaks within 10 % and 0.5 Hz."""
-    _assert_fidelity(fidelity(_runs(lab_runs, "FE", posture, support, rms),
-                              _runs(lab_runs, "MB_shear", posture, support, rms)))
+def test_mb_shear_is_fes_reduced_model_for_the_default_occupant(lab_runs, rms):
+    """With the shipped defaults MB_shear gives FE's transmissibility (the limits of
+    :func:`fidelity_runs.assert_fidelity`); the other configurations:
+    tests/test_reduction_configurations.py."""
+    assert_fidelity(fidelity(lab_runs_xyz(lab_runs, "FE", "erect", "high", rms),
+                             lab_runs_xyz(lab_runs, "MB_shear", "erect", "high", rms)))
