@@ -46,6 +46,43 @@ def test_misfit_and_relative_error_measure_magnitude_ratio():
     assert all(v == pytest.approx(0.25) for v in err.values())
 
 
+def test_the_fit_steps_far_enough_to_see_past_rounding_noise(monkeypatch):
+    """The fit's Jacobian takes real steps: a stand-in linear model whose |H| is the
+    reference's times exp(A (log f - log f_true)) (a full-rank A, one row per output) and
+    carries a relative noise of 1e-5 (MB_shear's re-settled linear model, measured: a
+    change of 1.5e-8 in one log factor moved its relative |H| by up to about 1e-5) is fitted to
+    f_true from factors 1. scipy's relative step at log-factor 0 (1.5e-8) sees only the
+    noise: with it the fit stopped at factors 1."""
+    import zlib
+
+    import seatmodel.reduction as reduction
+
+    ref = _reference()
+    names = list(PARAMETER_NAMES)
+    outputs = [(axis, o) for axis, outs in FIT_OUTPUTS.items() for o in outs]
+    a = np.random.default_rng(1).normal(size=(len(outputs), len(names)))
+    true = {n: 1.0 for n in names} | {"restraint.pelvis.stiffness_x": 1.4,
+                                       "restraint.back.damping_z": 0.7}
+
+    class StandIn:
+        def __init__(self, factors):
+            self.z = np.log([factors.get(n, 1.0) / true[n] for n in names])
+            self.noise = np.random.default_rng(zlib.crc32(self.z.tobytes()))  # same z, same noise
+
+        def transmissibility(self, f, output, input):
+            f_ref, h, _ = ref.by_axis[input[-1]]
+            gain = np.exp(a[outputs.index((input[-1], output))] @ self.z)
+            noise = 1.0 + 1e-5 * self.noise.standard_normal()  # smooth in f, as a model's
+            return gain * noise * np.interp(f, f_ref, h[output].real) + 0j
+
+    monkeypatch.setattr(reduction, "candidate",
+                        lambda posture, support, factors: StandIn(factors))
+    fit = reduction.fit_restraints([ref], log=lambda _: None)
+    for name in names:
+        assert fit.factors[name] == pytest.approx(true[name], rel=0.01), name
+    assert fit.misfit < 1e-6 < fit.misfit_start
+
+
 def test_the_record_identified_every_restraint_factor_and_improved_the_misfit():
     record = load_record()
     assert set(record["factors"]) == set(PARAMETER_NAMES)
