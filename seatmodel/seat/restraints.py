@@ -108,7 +108,9 @@ def factors(record: Mapping | None = None, posture: str | None = None,
     the configuration's own where the record has them (``"configurations"``), else the
     shared set (``"factors"``)."""
     record = load_record() if record is None else record
-    own = record.get("configurations", {}).get(configuration_key(str(posture), str(support)))
+    own = None
+    if posture is not None and support is not None:
+        own = record.get("configurations", {}).get(configuration_key(posture, support))
     found = (own if own is not None else record).get("factors", {})
     return {name: float(found.get(name, 1.0)) for name in PARAMETER_NAMES}
 
