@@ -8,7 +8,6 @@
  *               <inputs file> <input vr>[,<input vr>...] <parameter vr> <values> <output vr>...
  *        c_host [-L <locale>] -e <unzipped FMU dir> <model identifier> <input vr> <value>
  *        c_host [-L <locale>] -x <unzipped FMU dir> <model identifier> <vr>=<value>...
- *        c_host -b <unzipped FMU dir> <model identifier> <n steps> [<contact_model>]
  *
  * -L: setlocale(LC_ALL, <locale>) in the host first (prints "LOCALE <name or (failed)>
  * <decimal point>"); the host prints its numbers with '.' in any case, the FMU must give
@@ -39,11 +38,6 @@
  * no '.', 'e' or 'n') in initialization mode; prints the MJCF text the instance's model was
  * compiled from (seatmodel_model_xml) between "XML" and "END".
  *
- * Bench mode (-b): fmi2DoStep of 1 ms (a 7 Hz sine of 1.5 m/s2 on seat.a_x) against bare
- * mj_step calls of the same compiled model (seatmodel_save_model) started from the same
- * state (the FMU state's mjSTATE_INTEGRATION), through the FMU's own libmujoco; blocks
- * of both interleaved, <n steps> of each in all. Prints microseconds per step.
- *
  * Build: gcc -O2 -Wall -I<fmpy>/c-code -o c_host c_host.c -ldl -lm
  *        x86_64-w64-mingw32-gcc -O2 -Wall -I<fmpy>/c-code -o c_host.exe c_host.c -lshell32
  *            -static-libgcc
@@ -55,11 +49,9 @@
 #include <locale.h>
 #include <math.h>
 #include <stdarg.h>
-#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
 #ifdef _WIN32
 #include <windows.h>
@@ -79,39 +71,10 @@ static int usage(void);
 #define PLATFORM "win64"
 #define SEP "\\"
 #define LIB_SUFFIX ".dll"
-#define MUJOCO_LIB "mujoco.dll"
-
-static double now_s(void)
-{
-    LARGE_INTEGER f, c;
-    QueryPerformanceFrequency(&f);
-    QueryPerformanceCounter(&c);
-    return (double)c.QuadPart / (double)f.QuadPart;
-}
-
-static void temp_path(char *out, size_t n, const char *name)
-{
-    char dir[MAX_PATH + 1];
-    const DWORD k = GetTempPathA(sizeof dir, dir);
-    snprintf(out, n, "%s%s", (k > 0 && k < sizeof dir) ? dir : "", name);
-}
 #else
 #define PLATFORM "linux64"
 #define SEP "/"
 #define LIB_SUFFIX ".so"
-#define MUJOCO_LIB "libmujoco.so.4.0.1"
-
-static double now_s(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
-static void temp_path(char *out, size_t n, const char *name)
-{
-    snprintf(out, n, "/tmp/%s", name);
-}
 #endif
 
 /* ------------------------------------------------------------------ the FMU */
@@ -128,10 +91,6 @@ typedef struct {
     fmi2TerminateTYPE *terminate;
     fmi2ResetTYPE *reset;
     fmi2FreeInstanceTYPE *free_instance;
-    fmi2GetFMUstateTYPE *get_state;
-    fmi2SerializedFMUstateSizeTYPE *state_size;
-    fmi2SerializeFMUstateTYPE *serialize;
-    fmi2FreeFMUstateTYPE *free_state;
 } Api;
 
 static void *sym(Lib lib, const char *name, int *ok)
@@ -191,10 +150,6 @@ static int load(Api *a, const char *dir, const char *id, char *uri, size_t n)
     *(void **)&a->terminate = sym(a->lib, "fmi2Terminate", &ok);
     *(void **)&a->reset = sym(a->lib, "fmi2Reset", &ok);
     *(void **)&a->free_instance = sym(a->lib, "fmi2FreeInstance", &ok);
-    *(void **)&a->get_state = sym(a->lib, "fmi2GetFMUstate", &ok);
-    *(void **)&a->state_size = sym(a->lib, "fmi2SerializedFMUstateSize", &ok);
-    *(void **)&a->serialize = sym(a->lib, "fmi2SerializeFMUstate", &ok);
-    *(void **)&a->free_state = sym(a->lib, "fmi2FreeFMUstate", &ok);
     return ok;
 }
 
@@ -467,145 +422,6 @@ static int model_text(int argc, char **argv)
     return failed ? 3 : 0;
 }
 
-/* ------------------------------------------------------------------ bench mode */
-/* The libmujoco functions of the bare loop (opaque model and data). */
-typedef struct {
-    void *(*load_model)(const char *, const void *);
-    void *(*make_data)(const void *);
-    int (*state_size)(const void *, int);
-    void (*set_state)(const void *, void *, const double *, int);
-    void (*step)(const void *, void *);
-    void (*delete_data)(void *);
-    void (*delete_model)(void *);
-} Mj;
-
-#define MJ_STATE_INTEGRATION 0x7fff /* mjSTATE_INTEGRATION (all 15 state bits, MuJoCo 4.0) */
-
-static int load_mj(Mj *mj, const char *dir)
-{
-    char path[4200];
-    snprintf(path, sizeof path, "%s" SEP "binaries" SEP PLATFORM SEP MUJOCO_LIB, dir);
-    Lib lib = lib_open(path);
-#ifndef _WIN32
-    if (!lib) lib = dlopen(MUJOCO_LIB, RTLD_NOW | RTLD_NOLOAD);
-#endif
-    if (!lib) return 0;
-    int ok = 1;
-    *(void **)&mj->load_model = sym(lib, "mj_loadModel", &ok);
-    *(void **)&mj->make_data = sym(lib, "mj_makeData", &ok);
-    *(void **)&mj->state_size = sym(lib, "mj_stateSize", &ok);
-    *(void **)&mj->set_state = sym(lib, "mj_setState", &ok);
-    *(void **)&mj->step = sym(lib, "mj_step", &ok);
-    *(void **)&mj->delete_data = sym(lib, "mj_deleteData", &ok);
-    *(void **)&mj->delete_model = sym(lib, "mj_deleteModel", &ok);
-    return ok;
-}
-
-/* The mjSTATE_INTEGRATION of the instance from its serialized FMU state (layout of
- * fmi2_glue.c and seated_human.c: 64-byte header, start time, 6 inputs, 2 x 9 parameters,
- * model size, then int64 nstate, nu, nsensordata and the state). Caller frees. */
-static double *integration_state(Api *fmi, fmi2Component c, int64_t *nstate)
-{
-    fmi2FMUstate s = NULL;
-    size_t size = 0;
-    if (fmi->get_state(c, &s) != fmi2OK || fmi->state_size(c, s, &size) != fmi2OK) return NULL;
-    char *blob = malloc(size);
-    double *x = NULL;
-    if (blob && fmi->serialize(c, s, blob, size) == fmi2OK) {
-        const size_t model = 8 + 7 * 8 + 8 * (1 + 6 + 2 * 9) + 8;
-        memcpy(nstate, blob + model, sizeof *nstate);
-        x = malloc(sizeof(double) * (size_t)*nstate);
-        if (x) memcpy(x, blob + model + 24, sizeof(double) * (size_t)*nstate);
-    }
-    free(blob);
-    fmi->free_state(c, &s);
-    return x;
-}
-
-/* A bare model and data of the FMU's compiled model (seatmodel_save_model), set to the
- * instance's current mjSTATE_INTEGRATION through the FMU's own libmujoco. */
-static int bare_model(const char *dir, Api *fmi, fmi2Component c, Mj *mj, void **m, void **d)
-{
-    int64_t nstate = 0;
-    int (*save)(fmi2Component, const char *);
-    *(void **)&save = lib_sym(fmi->lib, "seatmodel_save_model");
-    char path[1024];
-    temp_path(path, sizeof path, "c_host_bench_model.mjb");
-    double *x = integration_state(fmi, c, &nstate);
-    int ok = save && x && load_mj(mj, dir) && save(c, path) == 0;
-    *m = ok ? mj->load_model(path, NULL) : NULL;
-    *d = *m ? mj->make_data(*m) : NULL;
-    remove(path);
-    ok = *d && mj->state_size(*m, MJ_STATE_INTEGRATION) == nstate;
-    if (ok) mj->set_state(*m, *d, x, MJ_STATE_INTEGRATION); /* ctrl included: input held */
-    else fprintf(stderr, "bench: cannot rebuild the FMU's model and state\n");
-    free(x);
-    return ok;
-}
-
-static int cmp_double(const void *a, const void *b)
-{
-    const double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
-}
-
-/* Interleaved blocks of FMU steps and bare mj_step calls (the machine's load drifts);
- * prints the minimum and the median block time per step of each. */
-static int bench(const char *dir, const char *id, int nsteps, int contact_model)
-{
-    enum { BLOCKS = 20 };
-    char uri[4200];
-    Api fmi;
-    Mj mj;
-    void *m = NULL, *d = NULL;
-    memset(&mj, 0, sizeof mj);
-    if (!load(&fmi, dir, id, uri, sizeof uri)) return 3;
-    fmi2Component c = fmi.instantiate("bench", fmi2CoSimulation, "", uri, &CALLBACKS,
-                                      fmi2False, fmi2False);
-    if (!c) return 2;
-    /* SeatedHuman's value references: contact_model, seat.a_x; pelvis.a_x, head.a_x,
-       seat.F_z */
-    const fmi2ValueReference vr_cm = 6, vr_in = 0, vr_out[3] = {15, 21, 74};
-    double y[3], t = 0.0, fmu_us[BLOCKS], bare_us[BLOCKS];
-    const double h = 0.001;
-    const int per_block = nsteps / BLOCKS > 0 ? nsteps / BLOCKS : 1;
-    check(fmi.setup(c, fmi2False, 0.0, 0.0, fmi2False, 0.0), "setup");
-    check(fmi.enter(c), "enter");
-    check(fmi.set_integer(c, &vr_cm, 1, &contact_model), "setInteger");
-    check(fmi.exit_init(c), "exit");
-    long k = 0;
-    for (int b = -1; b < BLOCKS; ++b) { /* block -1: warm-up */
-        const double t0 = now_s();
-        for (int i = 0; i < per_block; ++i, ++k) {
-            double u = 1.5 * sin(2.0 * M_PI * 7.0 * (double)k * h);
-            check(fmi.set_real(c, &vr_in, 1, &u), "setReal");
-            check(fmi.do_step(c, t, h, fmi2True), "doStep");
-            check(fmi.get_real(c, vr_out, 3, y), "getReal");
-            t = (double)(k + 1) * h;
-        }
-        const double t1 = now_s();
-        if (b < 0) {
-            if (!bare_model(dir, &fmi, c, &mj, &m, &d)) return 3;
-            continue;
-        }
-        for (int i = 0; i < per_block; ++i) mj.step(m, d);
-        fmu_us[b] = 1e6 * (t1 - t0) / per_block;
-        bare_us[b] = 1e6 * (now_s() - t1) / per_block;
-    }
-    qsort(fmu_us, BLOCKS, sizeof(double), cmp_double);
-    qsort(bare_us, BLOCKS, sizeof(double), cmp_double);
-    printf("BENCH contact_model %d: %d blocks of %d steps of 1 ms; us/step min (median): "
-           "FMU setReal+doStep+getReal(3) %.2f (%.2f), bare mj_step %.2f (%.2f)\n",
-           contact_model, BLOCKS, per_block, fmu_us[0], fmu_us[BLOCKS / 2], bare_us[0],
-           bare_us[BLOCKS / 2]);
-    mj.delete_data(d);
-    mj.delete_model(m);
-    fmi.terminate(c);
-    fmi.free_instance(c);
-    lib_close(fmi.lib);
-    return failed ? 3 : 0;
-}
-
 /* ------------------------------------------------------------------ main */
 static int usage(void)
 {
@@ -613,8 +429,7 @@ static int usage(void)
             "usage: c_host [-L locale] [-i 1..8] dir id nsteps h vr_in u t_switch vr_out...\n"
             "       c_host [-L locale] -s dir id h inputs_file vr_in vr_par v1,v2,.. vr_out...\n"
             "       c_host [-L locale] -e dir id vr_in value\n"
-            "       c_host [-L locale] -x dir id vr=value...\n"
-            "       c_host -b dir id nsteps [contact_model]\n");
+            "       c_host [-L locale] -x dir id vr=value...\n");
     return 1;
 }
 
@@ -627,8 +442,6 @@ static int host_main(int argc, char **argv)
         argv += 2;
         argc -= 2;
     }
-    if (argc >= 5 && strcmp(argv[1], "-b") == 0)
-        return bench(argv[2], argv[3], atoi(argv[4]), argc > 5 ? atoi(argv[5]) : 2);
     if (argc >= 2 && strcmp(argv[1], "-s") == 0)
         return argc >= 10 ? sweep(argc - 1, argv + 1) : usage();
     if (argc >= 2 && strcmp(argv[1], "-e") == 0)
