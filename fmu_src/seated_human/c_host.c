@@ -49,6 +49,7 @@
 #include <locale.h>
 #include <math.h>
 #include <stdarg.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -58,7 +59,7 @@
 #endif
 
 #include "fmi2FunctionTypes.h"
-#include "c_host_common.h" /* lib_open, put_num, parse_num, read_inputs, main */
+#include "c_host_common.h" /* lib_open, sym, put_num, put_row, parse_list, read_inputs, main */
 
 #define MAX_INST 8
 #define MAX_OUT 128
@@ -92,16 +93,6 @@ typedef struct {
     fmi2ResetTYPE *reset;
     fmi2FreeInstanceTYPE *free_instance;
 } Api;
-
-static void *sym(Lib lib, const char *name, int *ok)
-{
-    void *p = lib_sym(lib, name);
-    if (!p) {
-        fprintf(stderr, "missing %s\n", name);
-        *ok = 0;
-    }
-    return p;
-}
 
 /* file:// URI of a path: '\' as '/', bytes other than unreserved ones and '/' ':'
  * percent-encoded (UTF-8), "file:///C:/..." for a drive path. */
@@ -179,12 +170,7 @@ static void check(fmi2Status s, const char *label)
 static void print_row(int j, double t, const double *y, size_t n)
 {
     if (j) printf("I%d ", j);
-    put_num(t);
-    for (size_t i = 0; i < n; ++i) {
-        putchar(' ');
-        put_num(y[i]);
-    }
-    putchar('\n');
+    put_row(t, y, n);
 }
 
 static const fmi2CallbackFunctions CALLBACKS = {logger, calloc, free, NULL, NULL};
@@ -257,22 +243,14 @@ static int sweep(int argc, char **argv)
     if (argc < 9) return 1;
     const char *dir = argv[1], *id = argv[2];
     const double h = num(argv[3]);
+    long long list[MAX_VALUES];
     fmi2ValueReference vr_in[6];
-    int n_in = 0;
-    for (char *s = argv[5]; *s && n_in < 6;) { /* comma-separated input value references */
-        char *end;
-        vr_in[n_in++] = (fmi2ValueReference)strtol(s, &end, 10);
-        if (end == s) break;
-        s = *end == ',' ? end + 1 : end;
-    }
+    const int n_in = parse_list(argv[5], list, 6); /* the input value references */
+    for (int i = 0; i < n_in; ++i) vr_in[i] = (fmi2ValueReference)list[i];
     const fmi2ValueReference vr_par = (fmi2ValueReference)atoi(argv[6]);
-    int values[MAX_VALUES], nval = 0;
-    for (char *s = argv[7]; *s && nval < MAX_VALUES;) {
-        char *end;
-        values[nval++] = (int)strtol(s, &end, 10);
-        s = *end == ',' ? end + 1 : end;
-        if (end == s && *s) break;
-    }
+    int values[MAX_VALUES];
+    const int nval = parse_list(argv[7], list, MAX_VALUES);
+    for (int i = 0; i < nval; ++i) values[i] = (int)list[i];
     fmi2ValueReference vr_out[MAX_OUT];
     double y[MAX_OUT];
     const size_t nout = output_vrs(argc, argv, 8, vr_out);

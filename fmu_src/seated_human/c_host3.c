@@ -46,7 +46,7 @@
 #endif
 
 #include "fmi3FunctionTypes.h"
-#include "c_host_common.h" /* lib_open, put_num, parse_num, read_inputs, main */
+#include "c_host_common.h" /* lib_open, sym, put_num, put_row, parse_list, read_inputs, main */
 
 #define MAX_OUT 128
 #define MAX_IN 6
@@ -82,16 +82,6 @@ typedef struct {
     fmi3FreeInstanceTYPE *free_instance;
     char resources[4096];
 } Api;
-
-static void *sym(Lib lib, const char *name, int *ok)
-{
-    void *f = lib_sym(lib, name);
-    if (!f) {
-        fprintf(stderr, "missing %s\n", name);
-        *ok = 0;
-    }
-    return f;
-}
 
 /* Load <dir>/binaries/<platform>/<id><ext>; 0: not loaded (or a function missing). */
 static int load(Api *a, const char *dir, const char *id)
@@ -146,12 +136,7 @@ static void print_row(Api *a, fmi3Instance c, double t, const fmi3ValueReference
 {
     double y[MAX_OUT];
     check("fmi3GetFloat64", a->get_float64(c, vr, n, y, n));
-    put_num(t);
-    for (size_t i = 0; i < n; ++i) {
-        putchar(' ');
-        put_num(y[i]);
-    }
-    putchar('\n');
+    put_row(t, y, n);
 }
 
 static size_t output_vrs(int argc, char **argv, int first, fmi3ValueReference *vr)
@@ -203,23 +188,14 @@ static int sweep(int argc, char **argv)
 {
     const char *dir = argv[1], *id = argv[2];
     const double h = num(argv[3]);
+    long long list[MAX_VALUES];
     fmi3ValueReference vr_in[MAX_IN];
-    size_t n_in = 0;
-    for (char *s = argv[5]; *s && n_in < MAX_IN;) { /* comma-separated input vrs */
-        char *end;
-        vr_in[n_in++] = (fmi3ValueReference)strtoul(s, &end, 10);
-        if (end == s) break;
-        s = *end == ',' ? end + 1 : end;
-    }
+    const size_t n_in = (size_t)parse_list(argv[5], list, MAX_IN); /* the input vrs */
+    for (size_t i = 0; i < n_in; ++i) vr_in[i] = (fmi3ValueReference)list[i];
     const fmi3ValueReference vr_par = (fmi3ValueReference)strtoul(argv[6], NULL, 10);
     fmi3Int64 values[MAX_VALUES];
-    int nval = 0;
-    for (char *s = argv[7]; *s && nval < MAX_VALUES;) {
-        char *end;
-        values[nval++] = strtoll(s, &end, 10);
-        s = *end == ',' ? end + 1 : end;
-        if (end == s && *s) break;
-    }
+    const int nval = parse_list(argv[7], list, MAX_VALUES);
+    for (int i = 0; i < nval; ++i) values[i] = (fmi3Int64)list[i];
     fmi3ValueReference outs[MAX_OUT];
     const size_t n_out = output_vrs(argc, argv, 8, outs);
     int n_numbers = 0;

@@ -1,7 +1,8 @@
 /* What the plain C hosts c_host.c (FMI 2.0) and c_host3.c (FMI 3.0) share: loading the
  * FMU's library (dlopen on Linux; LoadLibraryW of a UTF-8 path on Windows, so that paths
- * out of the ANSI code page load), numbers printed and read with '.' whatever the host's
- * locale, the inputs file of the sweep mode, and on Windows a main() that hands the
+ * out of the ANSI code page load) and its functions, numbers printed and read with '.'
+ * whatever the host's locale, the rows they print, the comma-separated lists and the inputs
+ * file of the sweep mode, and on Windows a main() that hands the
  * command line to host_main() as UTF-8. Not part of the FMU's library (a test host's
  * header); include it after <stdio.h>, <stdlib.h>, <string.h>, <stdint.h> and, on Windows,
  * <windows.h>. */
@@ -58,6 +59,17 @@ static void *lib_sym(Lib lib, const char *name) { return dlsym(lib, name); }
 static void lib_close(Lib lib) { dlclose(lib); }
 #endif
 
+/* The function ``name`` of the FMU's library; if missing, says so and clears ``*ok``. */
+static void *sym(Lib lib, const char *name, int *ok)
+{
+    void *p = lib_sym(lib, name);
+    if (!p) {
+        fprintf(stderr, "missing %s\n", name);
+        *ok = 0;
+    }
+    return p;
+}
+
 /* ------------------------------------------------------------------ numbers */
 static char decimal_point = '.'; /* of the host's locale (c_host -L) */
 
@@ -86,6 +98,30 @@ static double parse_num(const char *text, char **end)
 }
 
 static double num(const char *text) { return parse_num(text, NULL); }
+
+/* "t y1 y2 ...": the numbers of a row, put_num's. */
+static void put_row(double t, const double *y, size_t n)
+{
+    put_num(t);
+    for (size_t i = 0; i < n; ++i) {
+        putchar(' ');
+        put_num(y[i]);
+    }
+    putchar('\n');
+}
+
+/* The integers of a comma-separated list ("1,2,3"), at most ``max``; their count. */
+static int parse_list(const char *s, long long *v, int max)
+{
+    int n = 0;
+    while (*s && n < max) {
+        char *end;
+        v[n++] = strtoll(s, &end, 10);
+        if (end == s) break;
+        s = *end == ',' ? end + 1 : end;
+    }
+    return n;
+}
 
 /* ------------------------------------------------------------------ the inputs file */
 /* All numbers of a file, in order, any number per line (caller frees); NULL if unreadable. */
