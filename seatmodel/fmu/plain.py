@@ -11,21 +11,16 @@ resource files, zips and validates the FMU with fmpy.
 
 from __future__ import annotations
 
-import datetime
-import hashlib
-import os
 import tempfile
-import uuid
 from pathlib import Path
 from typing import Callable, Mapping, Sequence
 
 from seatmodel.errors import FmuError
 from seatmodel.fmu.model_description import write_model_description
-from seatmodel.fmu.seated_human import validate_written, write_fmu
+from seatmodel.fmu.seated_human import (_EPOCH, content_guid, env_platforms, validate_written,
+                                        write_fmu)
 
 __all__ = ["build_plain_fmu"]
-
-_EPOCH = datetime.datetime(2000, 1, 1, tzinfo=datetime.timezone.utc)  # date of the GUID probe
 
 
 def build_plain_fmu(identifier: str, out_dir: Path, *, variables, enumerations, units,
@@ -49,9 +44,7 @@ def build_plain_fmu(identifier: str, out_dir: Path, *, variables, enumerations, 
     """
     from seatmodel.fmu.native_build import compile_plain_platforms  # noqa: PLC0415
 
-    if platforms is None and os.environ.get("SEATMODEL_FMU_PLATFORMS"):
-        platforms = [p.strip() for p in os.environ["SEATMODEL_FMU_PLATFORMS"].split(",")
-                     if p.strip()]
+    platforms = env_platforms(platforms)
     resources = [Path(r) for r in resources]
     missing = [str(r) for r in resources if not r.is_file()]
     if missing:
@@ -61,14 +54,6 @@ def build_plain_fmu(identifier: str, out_dir: Path, *, variables, enumerations, 
     with tempfile.TemporaryDirectory(prefix="seatmodel_plain_") as tmp:
         binaries = compile_plain_platforms(identifier, Path(tmp) / "build", platforms,
                                            log=log)
-        h = hashlib.sha256()  # same binaries, resources and variable table -> same GUID
-        for platform in sorted(binaries):
-            for path in binaries[platform]:
-                h.update(f"{platform}/{path.name}".encode())
-                h.update(path.read_bytes())
-        for path in resources:
-            h.update(path.name.encode())
-            h.update(path.read_bytes())
         md_args = dict(model_identifier=identifier, model_name=identifier,
                        description=description, default_experiment=default_experiment,
                        version=version, author=author, license=license,
@@ -76,8 +61,7 @@ def build_plain_fmu(identifier: str, out_dir: Path, *, variables, enumerations, 
                        output_dependencies=output_dependencies)
         probe = write_model_description(variables, enumerations, units, guid="{}",
                                         generation_date=_EPOCH, **md_args)
-        h.update(probe.encode())
-        guid = "{" + str(uuid.UUID(h.hexdigest()[:32])) + "}"
+        guid = content_guid(binaries, resources, probe)  # same content -> same GUID
         xml = write_model_description(variables, enumerations, units, guid=guid, **md_args)
         write_fmu(final, xml, binaries, {p.name: p for p in resources})
     if validate:

@@ -77,6 +77,31 @@ def write_fmu(final: Path, model_description: str, binaries: Mapping[str, Sequen
     os.replace(part, final)
 
 
+def env_platforms(platforms: Sequence[str] | None) -> Sequence[str] | None:
+    """``platforms``, or if ``None`` those of ``SEATMODEL_FMU_PLATFORMS`` (comma-separated;
+    ``None`` if it is not set)."""
+    if platforms is None and os.environ.get("SEATMODEL_FMU_PLATFORMS"):
+        platforms = [p.strip() for p in os.environ["SEATMODEL_FMU_PLATFORMS"].split(",")
+                     if p.strip()]
+    return platforms
+
+
+def content_guid(binaries: Mapping[str, Sequence[Path]], files: Sequence[Path],
+                 probe: str) -> str:
+    """The GUID of an FMU's content: the same binaries, data files and model description
+    ``probe`` (written with an empty GUID and a fixed date) give the same GUID."""
+    h = hashlib.sha256()
+    for platform in sorted(binaries):
+        for path in binaries[platform]:
+            h.update(f"{platform}/{path.name}".encode())
+            h.update(path.read_bytes())
+    for path in files:
+        h.update(path.name.encode())
+        h.update(path.read_bytes())
+    h.update(probe.encode())
+    return "{" + str(uuid.UUID(h.hexdigest()[:32])) + "}"
+
+
 def validate_written(fmu: Path) -> None:
     """Raise :class:`FmuError` listing fmpy's problems with ``fmu``, if any."""
     from fmpy.validation import validate_fmu  # noqa: PLC0415
@@ -106,10 +131,7 @@ def build_seated_human(out_dir: Path, *, version: str | None = None, author: str
     from seatmodel.fmu.model_files import write_model_files  # noqa: PLC0415
     from seatmodel.fmu.native_build import compile_platforms  # noqa: PLC0415
 
-    if platforms is None and os.environ.get("SEATMODEL_FMU_PLATFORMS"):
-        platforms = [p.strip() for p in os.environ["SEATMODEL_FMU_PLATFORMS"].split(",")
-                     if p.strip()]
-
+    platforms = env_platforms(platforms)
     final = fmu_path(out_dir, fmi_version)
     final.parent.mkdir(parents=True, exist_ok=True)
     fmi3 = fmi_version == "3.0"
@@ -121,15 +143,6 @@ def build_seated_human(out_dir: Path, *, version: str | None = None, author: str
             binaries = {FMI3_PLATFORMS[p]: paths for p, paths in binaries.items()}
         models = tmp / "resources" / "models"
         model_files = write_model_files(models)
-        # same binaries, data and variable table -> same GUID
-        h = hashlib.sha256()
-        for platform in sorted(binaries):
-            for path in binaries[platform]:
-                h.update(f"{platform}/{path.name}".encode())
-                h.update(path.read_bytes())
-        for path in sorted(model_files):
-            h.update(path.name.encode())
-            h.update(path.read_bytes())
         md_args = dict(model_identifier=MODEL_IDENTIFIER, model_name=MODEL_IDENTIFIER,
                        description=DESCRIPTION, default_experiment=default_experiment,
                        version=version, author=author, license=license,
@@ -142,8 +155,7 @@ def build_seated_human(out_dir: Path, *, version: str | None = None, author: str
         token = "instantiation_token" if fmi3 else "guid"
         probe = write(SEATED_HUMAN_VARIABLES, ENUMERATIONS, UNITS, generation_date=_EPOCH,
                       **{token: "{}"}, **md_args)
-        h.update(probe.encode())
-        guid = "{" + str(uuid.UUID(h.hexdigest()[:32])) + "}"
+        guid = content_guid(binaries, sorted(model_files), probe)
         xml = write(SEATED_HUMAN_VARIABLES, ENUMERATIONS, UNITS, **{token: guid}, **md_args)
         write_fmu(final, xml, binaries, {f"models/{p.name}": p for p in sorted(model_files)})
     if validate:
