@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 import shutil
 import subprocess
 from ctypes import byref
@@ -36,6 +37,43 @@ def clean_env(**extra: str) -> dict[str, str]:
     env = {"PATH": "/usr/bin:/bin", "HOME": "/root", "LANG": "C.UTF-8"}
     env.update(extra)
     return env
+
+
+def _libraries(*binaries: Path) -> set[Path]:
+    """The shared libraries ``binaries`` load (resolved paths), the loader included."""
+    libs = set()
+    for b in binaries:
+        out = subprocess.run(["ldd", str(b)], capture_output=True, text=True,
+                             check=True).stdout
+        for m in re.finditer(r"(/\S+\.so[\w.]*)", out):
+            libs.add(Path(m.group(1)))
+    return libs
+
+
+def sandbox_rows(host: Path, fmu_dir: Path, library: Path, *args: str,
+                 forbidden: tuple[str, ...] = ("python",)) -> np.ndarray:
+    """The rows ("t y1 y2 ...") of ``host /fmu *args`` run in a bubblewrap sandbox that holds
+    the host, the unzipped FMU and only the shared libraries the host and the FMU's
+    ``library`` load from outside the FMU (no environment either). No library they load may
+    have a ``forbidden`` word in its path (in its name, for one in the FMU). Skips where
+    bubblewrap is not installed."""
+    if shutil.which("bwrap") is None:
+        pytest.skip("bubblewrap is not installed (scripts/setup.sh installs it)")
+    libs = _libraries(host, library)
+    outside = {p for p in libs if not str(p).startswith(str(fmu_dir))}
+    assert not any(word in (str(p) if p in outside else p.name)
+                   for p in libs for word in forbidden), libs
+    binds = []
+    for lib in outside | {Path("/lib64/ld-linux-x86-64.so.2")}:
+        binds += ["--ro-bind", str(lib.resolve()), str(lib)]
+    cmd = ["bwrap", "--unshare-all", "--die-with-parent", *binds,
+           "--ro-bind", str(fmu_dir), "/fmu", "--ro-bind", str(host), "/host",
+           "--proc", "/proc", "--dev", "/dev", "--tmpfs", "/tmp", "--chdir", "/tmp",
+           "--clearenv", "/host", "/fmu", *args]
+    res = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+    assert res.returncode == 0, (res.stdout[-3000:], res.stderr[-3000:])
+    return np.array([[float(x) for x in ln.split()] for ln in res.stdout.splitlines()
+                     if ln[:1].isdigit()])
 
 
 class Instance:

@@ -17,6 +17,7 @@ import numpy as np
 import pytest
 from fmpy.fmi1 import FMICallException
 
+from .conftest import sandbox_rows
 from .fmu_runs import Run
 
 pytestmark = pytest.mark.integration
@@ -414,30 +415,9 @@ def test_a_state_of_the_fmi2_fmu_continues_in_the_fmi3_fmu(human_dir, fmi3_dir):
 
 
 def test_the_fmi3_fmu_alone_runs_in_a_sandbox_without_python(fmi3_dir, host3):
-    import re
-    import shutil
-    import subprocess
-
-    if shutil.which("bwrap") is None:
-        pytest.skip("bubblewrap is not installed (scripts/setup.sh installs it)")
     so = fmi3_dir / "binaries" / "x86_64-linux" / "SeatedHuman.so"
-    libs = set()
-    for b in (host3, so):
-        out = subprocess.run(["ldd", str(b)], capture_output=True, text=True, check=True)
-        libs |= {Path(m) for m in re.findall(r"(/\S+\.so[\w.]*)", out.stdout)
-                 if not m.startswith(str(fmi3_dir))}
-    assert not any("python" in str(p) for p in libs), libs
-    binds = []
-    for lib in libs | {Path("/lib64/ld-linux-x86-64.so.2")}:
-        binds += ["--ro-bind", str(lib.resolve()), str(lib)]
     vr = Fmi3(fmi3_dir, "vr").vr
-    cmd = ["bwrap", "--unshare-all", "--die-with-parent", *binds,
-           "--ro-bind", str(fmi3_dir), "/fmu", "--ro-bind", str(host3), "/host",
-           "--proc", "/proc", "--dev", "/dev", "--tmpfs", "/tmp", "--chdir", "/tmp",
-           "--clearenv", "/host", "/fmu", "SeatedHuman", *_host_args(vr, 2)]
-    res = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
-    assert res.returncode == 0, (res.stdout[-3000:], res.stderr[-3000:])
-    rows = _rows(res.stdout)
+    rows = sandbox_rows(host3, fmi3_dir, so, "SeatedHuman", *_host_args(vr, 2))
     assert rows.shape == (N_HOST + 1, 1 + len(PICKS))
     assert np.array_equal(rows[:, 1:], _fmpy_rows(fmi3_dir, 2)[:, 1:])  # %.17g round trips
     assert np.ptp(rows[:, 1]) > 1e-3

@@ -27,7 +27,7 @@ from seatmodel.parametric import parametric_model
 from seatmodel.errors import SimulationError
 from seatmodel.simulator import Simulator, simulate
 
-from .conftest import Logged, clean_env
+from .conftest import Logged, clean_env, sandbox_rows
 from .fmu_runs import H
 
 pytestmark = pytest.mark.integration
@@ -382,46 +382,17 @@ def test_runs_and_instances_of_other_contact_models_in_one_process(built, tmp_pa
 
 
 # ------------------------------------------------------------------ no Python at all
-def _libraries(*binaries: Path) -> set[Path]:
-    """The shared libraries ``binaries`` load (resolved paths), the loader included."""
-    libs = set()
-    for b in binaries:
-        out = subprocess.run(["ldd", str(b)], capture_output=True, text=True,
-                             check=True).stdout
-        for m in re.finditer(r"(/\S+\.so[\w.]*)", out):
-            libs.add(Path(m.group(1)))
-    return libs
-
-
 def test_the_fmu_alone_runs_in_a_sandbox_without_python(built, c_host, tmp_path):
-    if shutil.which("bwrap") is None:
-        pytest.skip("bubblewrap is not installed (scripts/setup.sh installs it)")
-    from fmpy import extract
+    from fmpy import extract, read_model_description
 
     fmu_dir = Path(extract(str(built / "SeatedHuman.fmu"), str(tmp_path / "fmu")))
     so = fmu_dir / "binaries" / "linux64" / "SeatedHuman.so"
-    libs = {p for p in _libraries(c_host, so) if not str(p).startswith(str(fmu_dir))}
-    assert not any("python" in str(p) for p in libs), libs
-    binds = []
-    for lib in libs:
-        binds += ["--ro-bind", str(lib.resolve()), str(lib)]
-    loader = Path("/lib64/ld-linux-x86-64.so.2")
-    binds += ["--ro-bind", str(loader.resolve()), str(loader)]
-    from fmpy import read_model_description
-
     md = read_model_description(str(fmu_dir))
     vr = {v.name: v.valueReference for v in md.modelVariables}
     picks = ["pelvis.a_x", "head.a_z", "seat.F_z", "trunk.r_y"]
     n, u, t_switch = 200, 1.5, 0.02
-    cmd = ["bwrap", "--unshare-all", "--die-with-parent", *binds,
-           "--ro-bind", str(fmu_dir), "/fmu", "--ro-bind", str(c_host), "/host",
-           "--proc", "/proc", "--dev", "/dev", "--tmpfs", "/tmp", "--chdir", "/tmp",
-           "--clearenv", "/host", "/fmu", "SeatedHuman", str(n), str(H), str(vr["seat.a_x"]),
-           str(u), str(t_switch), *[str(vr[p]) for p in picks]]
-    res = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
-    assert res.returncode == 0, (res.stdout[-3000:], res.stderr[-3000:])
-    rows = np.array([[float(x) for x in ln.split()] for ln in res.stdout.splitlines()
-                     if ln[:1].isdigit()])
+    rows = sandbox_rows(c_host, fmu_dir, so, "SeatedHuman", str(n), str(H),
+                        str(vr["seat.a_x"]), str(u), str(t_switch), *[str(vr[p]) for p in picks])
     # fmpy's run of the same FMU with the same input
     run = Logged(fmu_dir, "fmpy")
     run.fmu.setupExperiment(startTime=0.0)

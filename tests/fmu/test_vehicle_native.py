@@ -17,7 +17,7 @@ from seatmodel.vehicles.full_car import INPUT_NAMES, OUTPUT_NAMES, FullCarModel
 from seatmodel.vehicles.road import RoadParams, RoadProfile
 from seatmodel.vehicles.variables import VEHICLE_VARIABLES, make_model
 
-from .conftest import Instance
+from .conftest import Instance, sandbox_rows
 
 ERROR = 3
 F_STATIC = np.array([0.0, 0.0, -75.0 * 9.80665, 0.0, 0.0, 0.0])
@@ -244,32 +244,15 @@ def test_bad_values_and_calls_are_errors_with_a_message(vehicle_native):
 
 # ------------------------------------------------------------------ no Python at all
 def test_the_fmu_runs_in_a_sandbox_without_python(vehicle_native, c_host):
-    if shutil.which("bwrap") is None:
-        pytest.skip("bubblewrap is not installed (scripts/setup.sh installs it)")
-    from .test_native_fmu import _libraries
-
     so = vehicle_native / "binaries" / "linux64" / "VehicleRide.so"
-    libs = _libraries(c_host, so)
-    assert not any("python" in str(p) or "mujoco" in str(p) for p in libs), libs
-    binds = []
-    for lib_path in libs:
-        binds += ["--ro-bind", str(lib_path.resolve()), str(lib_path)]
-    loader = Path("/lib64/ld-linux-x86-64.so.2")
-    binds += ["--ro-bind", str(loader.resolve()), str(loader)]
     inst = Instance(vehicle_native, "vr")
     vr = inst.vr
     inst.fmu.freeInstance()
     picks = ["seat.a_z", "seat.alpha_y", "road.z_fl", "tyre.F_rr"]
     n, h, load, t_switch = 400, 0.001, -600.0, 0.1
-    cmd = ["bwrap", "--unshare-all", "--die-with-parent", *binds,
-           "--ro-bind", str(vehicle_native), "/fmu", "--ro-bind", str(c_host), "/host",
-           "--proc", "/proc", "--dev", "/dev", "--tmpfs", "/tmp", "--chdir", "/tmp",
-           "--clearenv", "/host", "/fmu", "VehicleRide", str(n), str(h), str(vr["seat.F_z"]),
-           str(load), str(t_switch), *[str(vr[p]) for p in picks]]
-    res = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
-    assert res.returncode == 0, (res.stdout[-3000:], res.stderr[-3000:])
-    rows = np.array([[float(x) for x in ln.split()] for ln in res.stdout.splitlines()
-                     if ln[:1].isdigit()])
+    rows = sandbox_rows(c_host, vehicle_native, so, "VehicleRide", str(n), str(h),
+                        str(vr["seat.F_z"]), str(load), str(t_switch),
+                        *[str(vr[p]) for p in picks], forbidden=("python", "mujoco"))
     # the c_host input: 0 before t_switch, `load` after (seat.F_z only)
     inputs = np.zeros((n, 6))
     inputs[:, 2] = [load if k * h >= t_switch - 1e-12 else 0.0 for k in range(n)]
