@@ -76,33 +76,39 @@ def sandbox_rows(host: Path, fmu_dir: Path, library: Path, *args: str,
                      if ln[:1].isdigit()])
 
 
+def recording_slave(owner, unzip_dir: Path, name: str) -> None:
+    """Give ``owner`` an instantiated fmpy FMU2Slave of ``unzip_dir`` (``owner.fmu``) whose
+    logger appends (status, text) to ``owner.messages``, and ``owner.md``, ``owner.vr``
+    (name -> value reference); the callbacks stay alive in ``owner._cb``."""
+    from fmpy import calloc, free, read_model_description
+    from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE,
+                           fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions,
+                           fmi2CallbackLoggerTYPE)
+    from fmpy.logging import addLoggerProxy
+
+    owner.md = read_model_description(str(unzip_dir))
+    owner.vr = {v.name: v.valueReference for v in owner.md.modelVariables}
+    owner.messages = []
+    cb = fmi2CallbackFunctions()
+    cb.logger = fmi2CallbackLoggerTYPE(
+        lambda env, n, status, cat, msg: owner.messages.append((int(status),
+                                                                msg.decode("utf-8"))))
+    cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+    cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+    addLoggerProxy(byref(cb))
+    owner._cb = cb
+    owner.fmu = FMU2Slave(guid=owner.md.guid, unzipDirectory=str(unzip_dir),
+                          modelIdentifier=owner.md.coSimulation.modelIdentifier,
+                          instanceName=name)
+    owner.fmu.instantiate(callbacks=cb)
+
+
 class Instance:
     """An fmpy FMU2Slave with a logger that records the FMU's messages."""
 
     def __init__(self, unzip_dir: Path, name: str = "inst") -> None:
-        from fmpy import calloc, free, read_model_description
-        from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE,
-                               fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions,
-                               fmi2CallbackLoggerTYPE)
-        from fmpy.logging import addLoggerProxy
-
-        self.md = read_model_description(str(unzip_dir))
-        self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
-        self.messages: list[tuple[int, str]] = []
-        cb = fmi2CallbackFunctions()
-        cb.logger = fmi2CallbackLoggerTYPE(self._log)
-        cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-        cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-        addLoggerProxy(byref(cb))
-        self._cb = cb
-        self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=str(unzip_dir),
-                             modelIdentifier=self.md.coSimulation.modelIdentifier,
-                             instanceName=name)
-        self.fmu.instantiate(callbacks=cb)
+        recording_slave(self, unzip_dir, name)
         self.t = 0.0
-
-    def _log(self, env, name, status, category, message) -> None:
-        self.messages.append((int(status), message.decode("utf-8")))
 
     def text(self) -> str:
         return "\n".join(m for _, m in self.messages)
@@ -164,31 +170,10 @@ class Logged(Run):
     """A Run whose FMU messages are recorded (status, text)."""
 
     def __init__(self, unzip_dir: Path, name: str) -> None:
-        from ctypes import byref
-
-        from fmpy import calloc, free, read_model_description
-        from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE,
-                               fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions,
-                               fmi2CallbackLoggerTYPE)
-        from fmpy.logging import addLoggerProxy
-
-        self.messages: list[tuple[int, str]] = []
-        self.md = read_model_description(str(unzip_dir))
+        recording_slave(self, unzip_dir, name)
         self.model = "SeatedHuman"
-        self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
         self.outs = [v.valueReference for v in self.md.modelVariables
                      if v.causality == "output"]
-        cb = fmi2CallbackFunctions()
-        cb.logger = fmi2CallbackLoggerTYPE(
-            lambda env, n, status, cat, msg: self.messages.append((int(status),
-                                                                   msg.decode())))
-        cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-        cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-        addLoggerProxy(byref(cb))
-        self._cb = cb
-        self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=str(unzip_dir),
-                             modelIdentifier="SeatedHuman", instanceName=name)
-        self.fmu.instantiate(callbacks=cb)
         self.k = 0
 
     def expect_error(self, call, *args, match: str) -> None:
