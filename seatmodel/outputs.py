@@ -24,7 +24,7 @@ from .interface import G_STANDARD, OUTPUT_NAMES, SEGMENTS_ALL, SEGMENTS_ROT
 from .names import (ACC, ANGACC, ANGVEL, CONTACT, FORCE, POS, QUAT, RESTRAINT_POINTS,
                     RESTRAINT_PREFIX, SEAT_BASE, SEAT_PARTS, restraint_actuator, sensor)
 
-__all__ = ["OutputProgram", "restraint_actuators", "restraint_arms"]
+__all__ = ["OutputProgram", "restraint_actuators"]
 
 
 @dataclass(frozen=True)
@@ -59,25 +59,6 @@ def restraint_actuators(model: mujoco.MjModel) -> list[tuple[str, int, int]]:
         point = next(p for p in part_of if name.startswith(restraint_actuator(p, "")))
         out.append((name, SEAT_PARTS.index(part_of[point]), int(model.actuator_trnid[i, 1])))
     return out
-
-
-def restraint_arms(model: mujoco.MjModel, site: int, actuator: int
-                   ) -> tuple[np.ndarray, np.ndarray]:
-    """How a restraint's scalar force f loads the seat: force ``f * fmat`` and moment about
-    the seat reference point ``f * mmat`` (seat axes), from the actuator's gear in the frame of
-    its seat-fixed reference site at t = 0 (a force along the gear's first three entries, a
-    torque about its last three; the site moves mm against a 0.3 m arm: error < 1 %)."""
-    rot = np.empty(9)
-    mujoco.mju_quat2Mat(rot, model.site_quat[site])
-    rot = rot.reshape(3, 3)
-    g = model.actuator_gear[actuator]
-    # the sums in the order of the FMU's C runtime (seated_human.c, program_restraints)
-    nax = -((rot[:, 0] * g[0] + rot[:, 1] * g[1]) + rot[:, 2] * g[2])
-    ntq = -((rot[:, 0] * g[3] + rot[:, 1] * g[4]) + rot[:, 2] * g[5])
-    pos = model.site_pos[site]
-    arm = np.array([pos[1] * nax[2] - pos[2] * nax[1], pos[2] * nax[0] - pos[0] * nax[2],
-                    pos[0] * nax[1] - pos[1] * nax[0]])
-    return nax, arm + ntq
 
 
 @dataclass(frozen=True)

@@ -44,7 +44,7 @@ from .control import ModelTuning
 from .core import Core
 from .errors import SimulationError
 from .interface import INPUT_NAMES, OUTPUT_NAMES
-from .outputs import OutputProgram, restraint_actuators, restraint_arms  # noqa: F401
+from .outputs import OutputProgram, restraint_actuators  # noqa: F401
 from .parametric import at_defaults, parametric_model
 from .paths import settled_cache_dir  # the cache's folder (seatmodel.paths), importable here
 from .runtime import DISPLACEMENT_LIMIT_M, SENSOR_LIMIT, SETTLE_S  # noqa: F401 - re-exported

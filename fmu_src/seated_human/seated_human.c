@@ -659,7 +659,7 @@ static int program_fill(OutProgram *p, const RawRows *r, Checker *c)
     return 1;
 }
 
-/* Restraint fields from the compiled model (simulator.restraint_arms): the actuator's gear in
+/* Restraint fields from the compiled model (docs/native_fmu.md): the actuator's gear in
  * the reference site's frame; force on the seat -R gear[0:3], moment the site position (t = 0)
  * cross that force plus the torque -R gear[3:6]. */
 static void program_restraints(OutProgram *p, const mjModel *m)
