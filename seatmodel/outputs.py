@@ -18,7 +18,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import mujoco
-import numpy as np
 
 from .interface import G_STANDARD, OUTPUT_NAMES, SEGMENTS_ALL, SEGMENTS_ROT
 from .names import (ACC, ANGACC, ANGVEL, CONTACT, FORCE, POS, QUAT, RESTRAINT_POINTS,
@@ -27,22 +26,9 @@ from .names import (ACC, ANGACC, ANGVEL, CONTACT, FORCE, POS, QUAT, RESTRAINT_PO
 __all__ = ["OutputProgram", "restraint_actuators"]
 
 
-@dataclass(frozen=True)
-class _SensorMap:
-    """Addresses of the named sensors in ``sensordata``."""
-
-    adr: dict[str, slice]
-
-    @classmethod
-    def of(cls, model: mujoco.MjModel) -> "_SensorMap":
-        out = {}
-        for i in range(model.nsensor):
-            a, n = model.sensor_adr[i], model.sensor_dim[i]
-            out[model.sensor(i).name] = slice(int(a), int(a + n))
-        return cls(out)
-
-    def __call__(self, sd: np.ndarray, name: str) -> np.ndarray:
-        return sd[..., self.adr[name]]
+def _sensor_addresses(model: mujoco.MjModel) -> dict[str, int]:
+    """Where each named sensor starts in ``sensordata``."""
+    return {model.sensor(i).name: int(model.sensor_adr[i]) for i in range(model.nsensor)}
 
 
 def restraint_actuators(model: mujoco.MjModel) -> list[tuple[str, int, int]]:
@@ -89,34 +75,34 @@ class OutputProgram:
     @classmethod
     def of(cls, model: mujoco.MjModel) -> "OutputProgram":
         """The program of a compiled scene (its named sensors and restraint actuators)."""
-        s = _SensorMap.of(model)
+        adr = _sensor_addresses(model)
         out_index = {n: i for i, n in enumerate(OUTPUT_NAMES)}
         acc, disp, vel = [], [], []
         g = (0.0, 0.0, -G_STANDARD)
         for seg in SEGMENTS_ALL:
-            a = s.adr[sensor(seg, ACC)]
-            p = s.adr[sensor(seg, POS)]
+            a = adr[sensor(seg, ACC)]
+            p = adr[sensor(seg, POS)]
             for k, ax in enumerate("xyz"):
-                acc.append((a.start + k, out_index[f"{seg}.a_{ax}"], g[k]))
-                disp.append((p.start + k, out_index[f"{seg}.d_{ax}"]))
+                acc.append((a + k, out_index[f"{seg}.a_{ax}"], g[k]))
+                disp.append((p + k, out_index[f"{seg}.d_{ax}"]))
         for seg in SEGMENTS_ROT:
-            w, al = s.adr[sensor(seg, ANGVEL)], s.adr[sensor(seg, ANGACC)]
+            w, al = adr[sensor(seg, ANGVEL)], adr[sensor(seg, ANGACC)]
             for k, ax in enumerate("xyz"):
-                vel.append((w.start + k, out_index[f"{seg}.omega_{ax}"]))
-                acc.append((al.start + k, out_index[f"{seg}.alpha_{ax}"], 0.0))
-        rot = tuple((s.adr[sensor(seg, QUAT)].start, *(out_index[f"{seg}.r_{ax}"] for ax in "xyz"))
+                vel.append((w + k, out_index[f"{seg}.omega_{ax}"]))
+                acc.append((al + k, out_index[f"{seg}.alpha_{ax}"], 0.0))
+        rot = tuple((adr[sensor(seg, QUAT)], *(out_index[f"{seg}.r_{ax}"] for ax in "xyz"))
                     for seg in SEGMENTS_ROT)
         # forces: contact blocks (force, torque, position: world) of pan, backrest, floor
         parts = []
         for part in SEAT_PARTS:
-            b = s.adr[sensor(part, CONTACT)].start
+            b = adr[sensor(part, CONTACT)]
             parts.append((b, b + 3, b + 6,
                           *(out_index[f"contact.{part}.F_{ax}"] for ax in "xyz")))
-        restraints = tuple((s.adr[sensor(name, FORCE)].start, part, site, model.actuator(name).id)
+        restraints = tuple((adr[sensor(name, FORCE)], part, site, model.actuator(name).id)
                            for name, part, site in restraint_actuators(model))
         totals = tuple(out_index[f"seat.{q}_{ax}"] for q in "FM" for ax in "xyz")
         return cls(len(OUTPUT_NAMES), tuple(acc), tuple(disp), tuple(vel), rot,
-                   (s.adr[sensor(SEAT_BASE, QUAT)].start, s.adr[sensor(SEAT_BASE, POS)].start), tuple(parts),
+                   (adr[sensor(SEAT_BASE, QUAT)], adr[sensor(SEAT_BASE, POS)]), tuple(parts),
                    restraints, totals)
 
     def text(self) -> str:
