@@ -156,10 +156,10 @@ def parameter_bounds(contact_model: str, frf: bool = False,
     return tuple(b for b in bounds if b.name not in fixed)
 
 
-def shipped_body_parameters(contact_model: str | None = None) -> tuple[tuple[str, float], ...]:
+def shipped_body_parameters() -> tuple[tuple[str, float], ...]:
     """The body parameters (:data:`BODY_PARAMETERS`) of the shipped calibration, for
-    ``Problem.fixed``: calibrate the seat alone with the shipped human. One occupant for all
-    contact models, so ``contact_model`` selects nothing (kept for callers)."""
+    ``Problem.fixed``: calibrate the seat alone with the shipped human (one occupant for all
+    contact models)."""
     from .control import calibrated_file  # noqa: PLC0415
 
     path = calibrated_file()

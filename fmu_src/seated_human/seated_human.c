@@ -1093,17 +1093,12 @@ static int load_settled_file(SmModel *sm, char *err, size_t n_err)
 /* Are the continuous (Real) parameters exactly their start values? */
 static int default_continuous(const double *par)
 {
-#ifdef SEATMODEL_ALWAYS_SETTLE
-    (void)par;
-    return 0; /* test build: settle even at the defaults */
-#else
     for (int vr = 0; vr < SM_N_VARIABLES; ++vr) {
         const SmVariable *v = &SM_VARIABLES[vr];
         if (v->causality == SM_PARAMETER && v->kind == SM_REAL && par[v->pos] != v->start)
             return 0;
     }
     return 1;
-#endif
 }
 
 /* ---------------------------------------------------------------- build */

@@ -469,11 +469,10 @@ def _library_sources(fmi_version: str = "2.0") -> tuple[Path, list[Path]]:
 
 
 def compile_seated_human(build_dir: Path, *, cc: str = "gcc",
-                         extra_flags: Iterable[str] = (), fmi_version: str = "2.0") -> list[Path]:
+                         fmi_version: str = "2.0") -> list[Path]:
     """Compile ``fmu_src/seated_human/*.c`` (host ``c_host.c`` and the other FMI version's
     glue excluded) into ``build_dir/SeatedHuman.so``, copy the libmujoco it links next to it
     and check both (:func:`check_binary`). Returns ``[SeatedHuman.so, libmujoco.so.X.Y.Z]``.
-    ``extra_flags``: more compiler flags (e.g. ``-DSEATMODEL_ALWAYS_SETTLE`` for tests);
     ``fmi_version``: ``"2.0"`` or ``"3.0"``, the FMI functions the library exports.
     Raises :class:`FmuError` with the compiler output on failure or any warning."""
     build_dir = Path(build_dir)
@@ -483,7 +482,7 @@ def compile_seated_human(build_dir: Path, *, cc: str = "gcc",
     write_config_header(include / "config.h")
     libmujoco, mj_include = _mujoco_paths()
     so = build_dir / f"{MODEL_IDENTIFIER}.so"
-    cmd = [cc, *C_FLAGS, *extra_flags, f"-I{include}", f"-I{src}", f"-I{mj_include}",
+    cmd = [cc, *C_FLAGS, f"-I{include}", f"-I{src}", f"-I{mj_include}",
            f"-I{_fmi_headers(fmi_version)}", "-o", str(so), *map(str, sources), str(libmujoco),
            "-lm", "-Wl,--disable-new-dtags", "-Wl,-rpath,$ORIGIN", "-Wl,--no-undefined", "-Wl,--as-needed"]
     _run(cmd, f"compiling {so.name}")
@@ -661,7 +660,6 @@ def check_win64_binary(dll: Path, mujoco_dll: Path, fmi_version: str = "2.0") ->
 
 
 def compile_seated_human_win64(build_dir: Path, *, cc: str = WIN64_CC,
-                               extra_flags: Iterable[str] = (),
                                cache: Path | None = None,
                                fmi_version: str = "2.0") -> list[Path]:
     """Cross-compile the library sources of :func:`compile_seated_human` with mingw-w64 into
@@ -681,7 +679,7 @@ def compile_seated_human_win64(build_dir: Path, *, cc: str = WIN64_CC,
         raise FmuError(f"{mj}: headers of MuJoCo {_header_version(mj / 'include')}, the "
                        f"Python model runs MuJoCo {mujoco.mj_version()}")
     dll = build_dir / f"{MODEL_IDENTIFIER}.dll"
-    cmd = [cc, *WIN64_C_FLAGS, *extra_flags, f"-I{include}", f"-I{src}",
+    cmd = [cc, *WIN64_C_FLAGS, f"-I{include}", f"-I{src}",
            f"-I{mj / 'include'}", f"-I{_fmi_headers(fmi_version)}", "-o", str(dll),
            *map(str, sources),
            *WIN64_LINK_FLAGS]
@@ -758,7 +756,7 @@ def check_plain_binary(so: Path, fmi_version: str = "2.0") -> None:
 
 
 def compile_plain(identifier: str, build_dir: Path, *, cc: str = "gcc",
-                  fmi_version: str = "2.0", extra_flags: Iterable[str] = ()) -> list[Path]:
+                  fmi_version: str = "2.0") -> list[Path]:
     """Compile the plain C model ``identifier`` (:data:`PLAIN_MODELS`; no MuJoCo, no Python)
     with the shared FMU core and the glue of ``fmi_version`` into
     ``build_dir/<identifier>.so`` and check it (:func:`check_plain_binary`). Returns
@@ -767,7 +765,7 @@ def compile_plain(identifier: str, build_dir: Path, *, cc: str = "gcc",
     shared, sources = _plain_sources(identifier, fmi_version)
     include = _write_plain_config(identifier, build_dir)
     so = build_dir / f"{identifier}.so"
-    cmd = [cc, *C_FLAGS, *extra_flags, f"-I{include}", f"-I{shared}",
+    cmd = [cc, *C_FLAGS, f"-I{include}", f"-I{shared}",
            f"-I{_fmi_headers(fmi_version)}", "-o", str(so), *map(str, sources), "-lm",
            "-Wl,--no-undefined", "-Wl,--as-needed"]
     _run(cmd, f"compiling {so.name}")
