@@ -424,25 +424,19 @@ def test_the_fmi3_fmu_alone_runs_in_a_sandbox_without_python(fmi3_dir, host3):
 
 
 def test_the_fmi3_windows_binary_runs_under_wine_like_linux(fmi3_dir, tmp_path):
-    import os
-    import shutil
     import subprocess
 
-    from seatmodel.fmu.native_build import cache_dir, mingw_missing
-    from seatmodel.fmu.wine import build_c_host
+    from seatmodel.fmu import wine
 
-    if mingw_missing() or shutil.which("wine") is None:
-        pytest.skip("mingw-w64 or wine is not installed (scripts/setup.sh installs both)")
+    why = wine.wine_missing()
+    if why:
+        pytest.skip(f"{why} (scripts/setup.sh installs mingw-w64 and wine)")
     assert (fmi3_dir / "binaries" / "x86_64-windows" / "SeatedHuman.dll").is_file()
-    exe = build_c_host(tmp_path / "c_host3.exe", "win64", "3.0")
-    prefix = Path(os.environ.get("SEATMODEL_WINEPREFIX") or cache_dir() / "wine64-prefix")
-    env = {"PATH": "/usr/bin:/bin", "HOME": str(Path.home()), "LANG": "C.UTF-8",
-           "WINEPREFIX": str(prefix), "WINEDEBUG": "-all", "WINEARCH": "win64",
-           "WINEDLLOVERRIDES": "mscoree,mshtml="}
+    exe = wine.build_c_host(tmp_path / "c_host3.exe", "win64", "3.0")
     vr = Fmi3(fmi3_dir, "vr").vr
-    res = subprocess.run(["wine", str(exe), "Z:" + str(fmi3_dir).replace("/", "\\"),
-                          "SeatedHuman", *_host_args(vr, 1)], capture_output=True, text=True,
-                         timeout=600, env=env, cwd=tmp_path)
+    res = subprocess.run(["wine", str(exe), wine.win_path(fmi3_dir), "SeatedHuman",
+                          *_host_args(vr, 1)], capture_output=True, text=True,
+                         timeout=600, env=wine.wine_env(), cwd=tmp_path)
     assert res.returncode == 0, (res.stdout[-3000:], res.stderr[-3000:])
     rows = _rows(res.stdout)
     want = _fmpy_rows(fmi3_dir, 1)
