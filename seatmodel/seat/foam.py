@@ -35,6 +35,8 @@ import math
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 
+from ..mjcf import fmt
+
 #: Degree-of-freedom parametrisations of a flexcomp that this module supports.
 DOF_CHOICES: tuple[str, ...] = ("full", "trilinear", "quadratic")
 
@@ -199,10 +201,6 @@ class FoamParams:
         return 2.0 * math.pi * self.loss_factor(freq_hz)
 
 
-def _fmt(values) -> str:
-    return " ".join(f"{v:.9g}" for v in values)
-
-
 def add_foam_backrest(
     body: ET.Element,
     params: FoamParams,
@@ -265,19 +263,19 @@ def add_foam_backrest(
         "name": name,
         "type": "grid",
         "dim": "3",
-        "count": _fmt(count),
-        "spacing": _fmt(spacing),
+        "count": fmt(count),
+        "spacing": fmt(spacing),
         # the grid is centred on pos
-        "pos": _fmt((center_m[0], center_m[1], 0.5 * params.thickness_m)),
+        "pos": fmt((center_m[0], center_m[1], 0.5 * params.thickness_m)),
         "mass": f"{params.mass_kg:.9g}",
         "radius": f"{params.radius_m:.9g}",
-        "rgba": _fmt(rgba),
+        "rgba": fmt(rgba),
         "dof": params.dof,
     }
     if params.dof == "full":
         pin_max = (count[0] - 1, count[1] - 1)
     else:
-        attrib["cellcount"] = _fmt(params.cellcount)
+        attrib["cellcount"] = fmt(params.cellcount)
         per_cell = 1 if params.dof == "trilinear" else 2
         pin_max = (per_cell * params.cellcount[0], per_cell * params.cellcount[1])
     flex = ET.SubElement(body, "flexcomp", attrib)
@@ -295,11 +293,11 @@ def add_foam_backrest(
         "selfcollide": "none",
     }
     if solref is not None:
-        contact["solref"] = _fmt(solref)
+        contact["solref"] = fmt(solref)
     if solimp is not None:
-        contact["solimp"] = _fmt(solimp)
+        contact["solimp"] = fmt(solimp)
     ET.SubElement(flex, "contact", contact)
-    ET.SubElement(flex, "pin", {"gridrange": _fmt((0, 0, 0, pin_max[0], pin_max[1], 0))})
+    ET.SubElement(flex, "pin", {"gridrange": fmt((0, 0, 0, pin_max[0], pin_max[1], 0))})
 
 
 def foam_option_requirements(params: FoamParams) -> dict:
@@ -381,24 +379,24 @@ def build_foam_check_scene(
     base = ET.SubElement(world, "body", {"name": "base", "euler": euler})
     ET.SubElement(base, "geom", {
         "name": "base_plate", "type": "box", "contype": "0", "conaffinity": "0",
-        "size": _fmt((0.5 * params.height_m, 0.5 * params.width_m, 0.005)),
+        "size": fmt((0.5 * params.height_m, 0.5 * params.width_m, 0.005)),
         "pos": "0 0 -0.005", "rgba": "0.3 0.3 0.3 1"})
     if rigid_backrest:
         ET.SubElement(base, "geom", {
             "name": "rigid_foam", "type": "box", "priority": "1",
-            "size": _fmt((0.5 * params.height_m, 0.5 * params.width_m, 0.5 * params.thickness_m)),
-            "pos": _fmt((0.0, 0.0, 0.5 * params.thickness_m)),
+            "size": fmt((0.5 * params.height_m, 0.5 * params.width_m, 0.5 * params.thickness_m)),
+            "pos": fmt((0.0, 0.0, 0.5 * params.thickness_m)),
             "friction": f"{params.friction:.9g} 0.005 0.0001"})
     else:
         add_foam_backrest(base, params)
     a, b, c = back_semi_axes_m
     z0 = params.thickness_m + params.radius_m + c + 0.001
     frame = ET.SubElement(world, "frame", {"euler": euler})
-    back = ET.SubElement(frame, "body", {"name": "back", "pos": _fmt((0.0, 0.0, z0))})
+    back = ET.SubElement(frame, "body", {"name": "back", "pos": fmt((0.0, 0.0, z0))})
     for axis, vec in (("x", "1 0 0"), ("y", "0 1 0"), ("z", "0 0 1")):
         ET.SubElement(back, "joint", {"name": f"back_{axis}", "type": "slide", "axis": vec})
     ET.SubElement(back, "geom", {
-        "name": "back_geom", "type": "ellipsoid", "size": _fmt((a, b, c)),
+        "name": "back_geom", "type": "ellipsoid", "size": fmt((a, b, c)),
         "mass": f"{back_mass_kg:.9g}", "friction": f"{back_friction:.9g} 0.005 0.0001",
         "rgba": "0.8 0.5 0.4 1"})
     return ET.tostring(root, encoding="unicode")

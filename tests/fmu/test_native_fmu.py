@@ -108,7 +108,9 @@ def _draws(n: int, seed: int) -> list[dict]:
     return out
 
 
-def _initialised(human_dir: Path, name: str, params: dict) -> Logged:
+def _initialised(human_dir: Path, name: str, params: dict, exit_init: bool = True) -> Logged:
+    """An instance with ``params`` set in initialization mode (left there if not
+    ``exit_init``)."""
     run = Logged(human_dir, name)
     run.fmu.setupExperiment(startTime=0.0)
     run.fmu.enterInitializationMode()
@@ -117,7 +119,8 @@ def _initialised(human_dir: Path, name: str, params: dict) -> Logged:
             run.fmu.setReal([run.vr[key]], [value])
         else:
             run.fmu.setInteger([run.vr[key]], [value])
-    run.fmu.exitInitializationMode()
+    if exit_init:
+        run.fmu.exitInitializationMode()
     return run
 
 
@@ -164,13 +167,7 @@ def test_compiled_model_equals_pythons_field_by_field(human_dir, tmp_path, param
     want_xml = parametric_model(config.contact_model, config.posture,
                                 config.backrest_support).xml(config)
     if not _python_settles(params):
-        run = Logged(human_dir, "unsettled")
-        run.fmu.setupExperiment(startTime=0.0)
-        run.fmu.enterInitializationMode()
-        for key, value in params.items():
-            setter = run.fmu.setReal if PARAMETER_BY_NAME[key].kind == "Real" else \
-                run.fmu.setInteger
-            setter([run.vr[key]], [value])
+        run = _initialised(human_dir, "unsettled", params, exit_init=False)
         run.expect_error(run.fmu.exitInitializationMode, match="cannot create the model")
         run.fmu.freeInstance()
         return
