@@ -226,7 +226,8 @@ def _config_text() -> str:
             f"#define SM_SENSOR_LIMIT {_c_double(SENSOR_LIMIT)} /* instability threshold */",
             f"#define SM_DISPLACEMENT_LIMIT {_c_double(DISPLACEMENT_LIMIT_M)} /* m, occupant off "
             "the seat */",
-            f"#define SM_STEP_TOLERANCE {_c_double(STEP_TOLERANCE)} /* seatmodel.steps, of a step */",
+            f"#define SM_STEP_TOLERANCE {_c_double(STEP_TOLERANCE)} /* seatmodel.steps, of a "
+            "step */",
             f"#define SM_REMAINDER_MIN {_c_double(REMAINDER_MIN)} /* seatmodel.steps, of a step */",
         ],
         constants=[

@@ -32,6 +32,20 @@ def c_host(tmp_path_factory) -> Path:
     return exe
 
 
+@pytest.fixture(scope="session")
+def wine_env() -> dict[str, str]:
+    """The environment of every wine run (seatmodel.fmu.wine.wine_env: a wine prefix of
+    this project's own, created on first use, kept in the cache; no display, no PATH entry
+    for the FMU); skips where mingw-w64 or wine is missing (scripts/setup.sh installs
+    both)."""
+    from seatmodel.fmu import wine
+
+    why = wine.wine_missing()
+    if why:
+        pytest.skip(f"the win64 binaries cannot be run here: {why}")
+    return wine.wine_env()
+
+
 def clean_env(**extra: str) -> dict[str, str]:
     """A minimal environment: no PYTHONPATH, LD_PRELOAD, LD_LIBRARY_PATH or venv."""
     env = {"PATH": "/usr/bin:/bin", "HOME": "/root", "LANG": "C.UTF-8"}

@@ -423,20 +423,17 @@ def test_the_fmi3_fmu_alone_runs_in_a_sandbox_without_python(fmi3_dir, host3):
     assert np.ptp(rows[:, 1]) > 1e-3
 
 
-def test_the_fmi3_windows_binary_runs_under_wine_like_linux(fmi3_dir, tmp_path):
+def test_the_fmi3_windows_binary_runs_under_wine_like_linux(fmi3_dir, tmp_path, wine_env):
     import subprocess
 
     from seatmodel.fmu import wine
 
-    why = wine.wine_missing()
-    if why:
-        pytest.skip(f"{why} (scripts/setup.sh installs mingw-w64 and wine)")
     assert (fmi3_dir / "binaries" / "x86_64-windows" / "SeatedHuman.dll").is_file()
     exe = wine.build_c_host(tmp_path / "c_host3.exe", "win64", "3.0")
     vr = Fmi3(fmi3_dir, "vr").vr
     res = subprocess.run(["wine", str(exe), wine.win_path(fmi3_dir), "SeatedHuman",
                           *_host_args(vr, 1)], capture_output=True, text=True,
-                         timeout=600, env=wine.wine_env(), cwd=tmp_path)
+                         timeout=600, env=wine_env, cwd=tmp_path)
     assert res.returncode == 0, (res.stdout[-3000:], res.stderr[-3000:])
     rows = _rows(res.stdout)
     want = _fmpy_rows(fmi3_dir, 1)

@@ -263,12 +263,9 @@ def test_the_fmu_runs_in_a_sandbox_without_python(vehicle_native, c_host):
     assert np.ptp(rows[:, 1]) > 1.0  # the step in the seat load moves the seat
 
 
-def test_win64_binary_under_wine_gives_the_linux64_numbers(vehicle_native, tmp_path):
+def test_win64_binary_under_wine_gives_the_linux64_numbers(vehicle_native, tmp_path, wine_env):
     from seatmodel.fmu import wine
-    from seatmodel.fmu.native_build import mingw_missing
 
-    if mingw_missing() or shutil.which("wine") is None:
-        pytest.skip("mingw-w64 or wine not installed")
     assert (vehicle_native / "binaries" / "win64" / "VehicleRide.dll").is_file()
     inst = Instance(vehicle_native, "vr")
     vr = inst.vr
@@ -278,7 +275,7 @@ def test_win64_binary_under_wine_gives_the_linux64_numbers(vehicle_native, tmp_p
     args = ["300", "0.001", str(vr["seat.F_z"]), "-500.0", "0.05", *[str(vr[p]) for p in picks]]
     res = subprocess.run(["wine", str(host), wine.win_path(vehicle_native), "VehicleRide",
                           *args], capture_output=True, text=True, timeout=600,
-                         env=wine.wine_env(), cwd=tmp_path)
+                         env=wine_env, cwd=tmp_path)
     assert res.returncode == 0, (res.stdout[-3000:], res.stderr[-3000:])
     rows = np.array([[float(x) for x in ln.split()] for ln in res.stdout.splitlines()
                      if ln[:1].isdigit()])

@@ -44,17 +44,6 @@ def win_tools():
         pytest.skip(f"the win64 binaries are not built or checked here: {why}")
 
 
-@pytest.fixture(scope="session")
-def wine_env(win_tools) -> dict[str, str]:
-    """The environment of every wine run (seatmodel.fmu.wine.wine_env: a wine prefix of
-    this project's own, created on first use, kept in the cache; no display, no PATH entry
-    for the FMU)."""
-    if shutil.which("wine") is None:
-        pytest.skip("wine is not installed (apt-get install wine; scripts/setup.sh "
-                    "installs it)")
-    return wine.wine_env()
-
-
 _win_path = wine.win_path  # the Windows path under wine (drive Z: is the Linux root)
 
 
