@@ -659,17 +659,40 @@ static int program_fill(OutProgram *p, const RawRows *r, Checker *c)
     return 1;
 }
 
-/* Restraint fields from the compiled model (docs/native_fmu.md): the actuator's gear in
- * the reference site's frame; force on the seat -R gear[0:3], moment the site position (t = 0)
- * cross that force plus the torque -R gear[3:6]. */
+/* The pose of site `site` in the seat frame at qpos0: its own frame, composed with every body
+ * between it and the world (the seat's parts lie at the seat frame; a backrest plate that
+ * slides in-plane carries its back restraints' reference sites). Bodies at the identity are
+ * skipped, so that a site on a seat part keeps its own numbers exactly. */
+static void site_in_seat(const mjModel *m, int site, double pos[3], double quat[4])
+{
+    for (int i = 0; i < 3; ++i) pos[i] = m->site_pos[3 * site + i];
+    for (int i = 0; i < 4; ++i) quat[i] = m->site_quat[4 * site + i];
+    for (int b = m->site_bodyid[site]; b > 0; b = m->body_parentid[b]) {
+        const mjtNum *bp = m->body_pos + 3 * b, *bq = m->body_quat + 4 * b;
+        if (bp[0] == 0 && bp[1] == 0 && bp[2] == 0 && bq[0] == 1 && bq[1] == 0 && bq[2] == 0 &&
+            bq[3] == 0)
+            continue;
+        double rot[9], moved[3], q[4];
+        mju_quat2Mat(rot, bq);
+        for (int i = 0; i < 3; ++i)
+            moved[i] = (rot[3 * i] * pos[0] + rot[3 * i + 1] * pos[1]) + rot[3 * i + 2] * pos[2];
+        for (int i = 0; i < 3; ++i) pos[i] = moved[i] + bp[i];
+        mju_mulQuat(q, bq, quat);
+        for (int i = 0; i < 4; ++i) quat[i] = q[i];
+    }
+}
+
+/* Restraint fields from the compiled model (docs/native_fmu.md): the actuator's gear in the reference site's frame
+ * (in the seat frame at t = 0); force on the seat -R gear[0:3], moment the site position
+ * (t = 0) cross that force plus the torque -R gear[3:6]. */
 static void program_restraints(OutProgram *p, const mjModel *m)
 {
     for (int k = 0; k < p->n_restraints; ++k) {
         RestraintOut *r = &p->restraints[k];
-        double rot[9], nax[3], ntq[3];
-        const double *pos0 = m->site_pos + 3 * r->site;
+        double rot[9], nax[3], ntq[3], pos0[3], quat0[4];
         const mjtNum *g = m->actuator_gear + 6 * r->act;
-        mju_quat2Mat(rot, m->site_quat + 4 * r->site);
+        site_in_seat(m, r->site, pos0, quat0);
+        mju_quat2Mat(rot, quat0);
         for (int i = 0; i < 3; ++i) {
             nax[i] = -((rot[3 * i] * g[0] + rot[3 * i + 1] * g[1]) + rot[3 * i + 2] * g[2]);
             ntq[i] = -((rot[3 * i] * g[3] + rot[3 * i + 1] * g[4]) + rot[3 * i + 2] * g[5]);
