@@ -7,6 +7,9 @@ backrest and the back restraints do not represent, added as a spring-damper betw
 patch shape and the backrest (a MuJoCo passive-force callback; the probe is a measuring tool,
 not a model: its forces bypass the plates' contacts and are not counted in seat.F).
 ``--time`` adds the time-domain checks (60 s random runs, seatmodel.reduction.fidelity).
+The erect / middle figures of docs/one_seat.md were measured before the plates slid in-plane
+(2026-12-18): since then the MB backrest carries the terms this probe adds, and a rerun
+measures what is left.
 """
 
 from __future__ import annotations

@@ -30,6 +30,7 @@ prediction (tests and ``docs/one_seat.md``).
 from __future__ import annotations
 
 import math
+import os
 import time
 from dataclasses import dataclass, field
 from typing import Callable, Mapping, Sequence
@@ -51,6 +52,11 @@ FIT_BAND_HZ = (0.5, 8.0)
 MIN_COHERENCE = 0.9
 #: Factors on the seat values are searched within these bounds.
 FACTOR_BOUNDS = (0.1, 10.0)
+#: Where the back's plates slide in-plane (two shapes on the foam), the back restraint's damper
+#: acts between the back and a 2 kg plate, explicitly in the 1 ms Euler step; the search keeps
+#: its damping c on one plate within c dt / m <= this (measured unstable at 3.7: slouched /
+#: low, back damping_z at 8 times its seat value).
+PLATE_DAMPING_CDT_OVER_M = 1.5
 #: Finite-difference step of the fit's Jacobian, in the logarithm of a factor (5 %).
 FD_STEP = 0.05
 REFERENCE_DURATION_S = 60.0
@@ -58,7 +64,8 @@ REFERENCE_RMS = 0.3
 #: The configurations (posture, backrest support) the factors are identified on.
 IDENTIFIED_ON: tuple[tuple[str, str], ...] = (("erect", "high"),)
 #: The configurations identified on their own (each alone), in place of the shared factors.
-OWN_FACTORS_ON: tuple[tuple[str, str], ...] = (("slouched", "middle"), ("slouched", "high"))
+OWN_FACTORS_ON: tuple[tuple[str, str], ...] = (("erect", "middle"), ("slouched", "low"),
+                                                ("slouched", "middle"), ("slouched", "high"))
 
 
 @dataclass(frozen=True)
@@ -182,17 +189,34 @@ def candidate(posture: str, support: str, factors: Mapping[str, float],
 
 
 def _upper_bounds(references: Sequence[Reference]) -> np.ndarray:
-    """Log upper bound of each factor: :data:`FACTOR_BOUNDS`, and no value above its
-    parameter's max in any of the configurations."""
+    """Log upper bound of each factor: :data:`FACTOR_BOUNDS`, no value above its parameter's
+    max in any of the configurations, and where the back's plates slide in-plane no back
+    damping above the explicit step's bound :data:`PLATE_DAMPING_CDT_OVER_M` on any plate."""
+    from .config import ModelConfig
     from .control import model_tuning
     from .interface import PARAMETER_BY_NAME
+    from .scene import BACKREST_PLATE_MASS_KG
+    from .seat.indentation_table import patch_matrix
+    from .seat.restraints import back_shares, parameter_name
 
     hi = np.full(len(PARAMETER_NAMES), math.log(FACTOR_BOUNDS[1]))
+    dt = ModelConfig().timestep_s
     for ref in references:
         tuning = model_tuning(ref.posture, "MB_shear", ref.backrest_support)
         seat = physical_values(ref.posture, ref.backrest_support, tuning)
         for j, n in enumerate(PARAMETER_NAMES):
             hi[j] = min(hi[j], math.log(0.999 * PARAMETER_BY_NAME[n].max / seat[n]))
+        if patch_matrix(ref.posture, ref.backrest_support, tuning.foam_young_modulus_pa) is None:
+            continue
+        # the back restraint's damper acts between the back and a plate, explicitly in the
+        # Euler step: its share on one plate stays within c dt / m <= PLATE_DAMPING_CDT_OVER_M
+        shares = back_shares(ref.posture, ref.backrest_support, tuning)
+        for axis in ("y", "z"):
+            n = parameter_name("back", "damping", axis)
+            share = max(s[axis][1] for s in shares.values())
+            c_max = PLATE_DAMPING_CDT_OVER_M * BACKREST_PLATE_MASS_KG / dt / share
+            j = PARAMETER_NAMES.index(n)
+            hi[j] = min(hi[j], math.log(c_max / seat[n]))
     return hi
 
 
@@ -351,14 +375,24 @@ FIDELITY_CASES = tuple((f"{p} / {s}", p, s, REFERENCE_RMS)
     ("erect / high, 1.0 m/s²", "erect", "high", 1.0),)
 
 
+def _fidelity_case(case: tuple[str, str, float]) -> dict:
+    """:func:`fidelity` of one (posture, support, rms) case."""
+    posture, support, rms = case
+    return fidelity(lab_runs("FE", posture, support, rms),
+                    lab_runs("MB_shear", posture, support, rms))
+
+
 def fidelity_report(cases=FIDELITY_CASES, log: Callable[[str], None] = print) -> str:
     """The fidelity table (markdown) of ``cases``, with which configurations the factors
     were identified on."""
-    rows = []
-    for label, posture, support, rms in cases:
+    from concurrent.futures import ProcessPoolExecutor
+
+    for label, *_ in cases:
         log(f"fidelity: {label}")
-        rows.append((label, fidelity(lab_runs("FE", posture, support, rms),
-                                     lab_runs("MB_shear", posture, support, rms))))
+    # the cases are independent: one process each, as many at a time as there are cores
+    with ProcessPoolExecutor(max_workers=os.cpu_count() or 1) as pool:
+        results = list(pool.map(_fidelity_case, [case[1:] for case in cases]))
+    rows = [(case[0], result) for case, result in zip(cases, results)]
     ident = " and ".join(f"{p} / {s}" for p, s in IDENTIFIED_ON)
     own = " and ".join(f"{p} / {s}" for p, s in OWN_FACTORS_ON)
     return (f"MB_shear against FE, {REFERENCE_DURATION_S:g} s random runs (seed 0) through "
@@ -366,6 +400,14 @@ def fidelity_report(cases=FIDELITY_CASES, log: Callable[[str], None] = print) ->
             f"factors of their own on {own or 'no configuration'}, at {REFERENCE_RMS:g} m/s² "
             "(every other column is a prediction); bold: outside the limit.\n\n"
             + fidelity_markdown(rows))
+
+
+def _fit_on(configurations: Sequence[tuple[str, str]]) -> RestraintFit:
+    """:func:`fit_restraints` on ``FE``'s references of ``configurations``, its log lines
+    prefixed with them."""
+    label = " + ".join(f"{p}/{s}" for p, s in configurations)
+    return fit_restraints([fe_reference(p, s) for p, s in configurations],
+                          log=lambda line: print(f"{label}: {line}", flush=True))
 
 
 def main(argv: Sequence[str] | None = None) -> None:
@@ -384,8 +426,13 @@ def main(argv: Sequence[str] | None = None) -> None:
         Path(args.fidelity).write_text(text)
         print(text)
         return
-    shared = fit_restraints([fe_reference(p, s) for p, s in IDENTIFIED_ON])
-    own = [fit_restraints([fe_reference(p, s)]) for p, s in OWN_FACTORS_ON]
+    # the fits are independent: one process each, as many at a time as there are cores
+    from concurrent.futures import ProcessPoolExecutor
+
+    with ProcessPoolExecutor(max_workers=os.cpu_count() or 1) as pool:
+        jobs = [pool.submit(_fit_on, IDENTIFIED_ON)]
+        jobs += [pool.submit(_fit_on, (configuration,)) for configuration in OWN_FACTORS_ON]
+        shared, *own = [job.result() for job in jobs]
     path = resources.files("seatmodel").joinpath("data", "calibrated", RECORD_FILE)
     path.write_text(json.dumps(fit_record(shared, own), indent=1) + "\n")
     for fit in (shared, *own):

@@ -247,7 +247,7 @@ def build_scene(config: ModelConfig, tuning: ModelTuning | None = None) -> Scene
         add_plate_couplings(root, backrest)
     actuator = ET.SubElement(root, "actuator")
     _drive_actuators(actuator)
-    restraints = _restraints(actuator, bodies, seat, layout, config, tuning)
+    restraints = _restraints(actuator, bodies, seat, layout, config, tuning, backrest)
     _control_actuators(actuator, layout, control)
     _sensors(root, [name for name, *_ in restraints])
     ET.indent(root, space="  ")
@@ -722,24 +722,32 @@ RESTRAINTS_OF = {"MB_shear": _shear_restraints, "FE": _pan_shear_restraints,
 
 
 def _restraints(actuator: ET.Element, bodies: dict[str, ET.Element], seat: SeatBodies,
-                layout: OccupantLayout, config: ModelConfig,
-                tuning: ModelTuning) -> list[tuple[str, str, str, np.ndarray, np.ndarray]]:
+                layout: OccupantLayout, config: ModelConfig, tuning: ModelTuning,
+                backrest: BackrestPlates | None
+                ) -> list[tuple[str, str, str, np.ndarray, np.ndarray]]:
     """Adds the contact model's restraint springs (a site pair and an affine actuator each);
     returns them as :attr:`SceneInfo.restraints`."""
+    sliding = {} if backrest is None else {p.name: p for p in backrest.plates if p.in_plane}
     out = []
     for spec in RESTRAINTS_OF[config.contact_model](config, tuning, layout):
-        ref_parent = seat.base if spec.part == "pan" else seat.backrest
+        ref_parent, frame = (seat.base if spec.part == "pan" else seat.backrest), None
+        if spec.point in sliding:  # a back point whose plate slides: restrained to the plate
+            plate = sliding[spec.point]
+            ref_parent = seat.backrest.find(f"./body[@name='{plate.name}']")
+            frame = plate.loaded_frame  # the reference at FE's pose once the plate is loaded
         out.append(_restraint(actuator, bodies[spec.segment], ref_parent,
-                              layout.frames[spec.segment], spec))
+                              layout.frames[spec.segment], spec, frame))
     return out
 
 
 def _restraint(actuator: ET.Element, body: ET.Element, ref_parent: ET.Element,
-               fr: SegmentFrame, spec: RestraintSpec
+               fr: SegmentFrame, spec: RestraintSpec,
+               frame: tuple[np.ndarray, np.ndarray] | None = None
                ) -> tuple[str, str, str, np.ndarray, np.ndarray]:
-    """Adds one restraint: a site on the body and a reference site on the seat (shifted by
-    ``spec.ref_shift`` along the axis) sharing a frame whose x is the axis, and an affine
-    actuator along (or, in torsion, about) that x: force ``preload - k * length - c *
+    """Adds one restraint: a site on the body and a reference site on the seat body
+    ``ref_parent`` (its seat-frame origin and rotation ``frame``, None: the seat frame;
+    shifted by ``spec.ref_shift`` along the axis) sharing a frame whose x is the axis, and an
+    affine actuator along (or, in torsion, about) that x: force ``preload - k * length - c *
     velocity``."""
     site = restraint_site(spec.point, spec.axis_name)
     axis = spec.axis / np.linalg.norm(spec.axis)
@@ -749,9 +757,11 @@ def _restraint(actuator: ET.Element, body: ET.Element, ref_parent: ET.Element,
     rot = np.column_stack([axis, e2, np.cross(axis, e2)])
     ET.SubElement(body, "site", name=site, pos=_fmt(fr.rot.T @ (spec.position - fr.pos)),
                   quat=_fmt(_quat(fr.rot.T @ rot)), size="0.006")
+    # the reference site in its parent's frame: the seat's, or a backrest plate's (``frame``)
+    parent_pos, parent_rot = (np.zeros(3), np.eye(3)) if frame is None else frame
     ET.SubElement(ref_parent, "site", name=f"{site}_ref",
-                  pos=_fmt(spec.position + axis * spec.ref_shift), quat=_fmt(_quat(rot)),
-                  size="0.006")
+                  pos=_fmt(parent_rot.T @ (spec.position + axis * spec.ref_shift - parent_pos)),
+                  quat=_fmt(_quat(parent_rot.T @ rot)), size="0.006")
     actuator_name = restraint_actuator(spec.point, spec.axis_name)
     ET.SubElement(actuator, "general", name=actuator_name, site=site, refsite=f"{site}_ref",
                   gear="0 0 0 1 0 0" if spec.torsion else "1 0 0 0 0 0", gaintype="fixed",

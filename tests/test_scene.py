@@ -104,11 +104,22 @@ def test_cushions_share_the_tunings_pan_and_put_a_plate_under_each_back_patch_sh
     bodies = seat.backrest.findall("body")
     assert [b.get("name") for b in bodies] == [f"back_{n}" for n in patch]
     assert {plate_of[n] for n in patch} == {b.get("name") for b in bodies}
-    for b in bodies:  # a slide along the contact normal and the tilt hinge
+    for b in bodies:  # two shapes on the foam: slides along the normal, up and lateral, tilt
         assert [(j.get("type"), j.get("axis")) for j in b.findall("joint")] == [
-            ("slide", "0 0 1"), ("hinge", "1 0 0")]
+            ("slide", "0 0 1"), ("slide", "1 0 0"), ("slide", "0 -1 0"), ("hinge", "1 0 0")]
         assert float(b.find("inertial").get("mass")) == scene.BACKREST_PLATE_MASS_KG
-    assert len(backrest.couplings) == 2  # the foam couples the two shapes' normals and tilts
+    # the foam's coupled matrix over the 8 plate joints: its stiffness modes and the modes of
+    # its damping's off-diagonal part, each a fixed tendon over every plate joint
+    assert all(len(c.joints) == 8 for c in backrest.couplings)
+    assert 8 < len(backrest.couplings) <= 16
+    if contact_model == "MB_shear":  # its back restraints hold the back to its plate
+        root = ET.fromstring(scene.build_scene(config, tuning).xml)
+        plates = [b for b in root.iter("body") if b.get("name") in {p.get("name") for p in bodies}]
+        assert len(plates) == 2
+        for b in plates:
+            refs = [site.get("name") for site in b.findall("site")]
+            assert sorted(refs) == sorted(f"rst_{b.get('name')}_{a}_ref"
+                                          for a in ("y", "z", "torsion")), refs
 
 
 def test_occupant_adds_one_body_per_segment_with_the_controls_joints():

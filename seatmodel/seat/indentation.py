@@ -53,11 +53,11 @@ from ..mjcf import quat as _quat
 from ..names import FOAM_FRAME
 from .foam import FoamParams, add_foam_backrest
 # the table the rig measures is looked up in a leaf module; its names stay importable here
-from .indentation_table import (PAN_SHEAR_SHARES, PROVISIONAL_ENTRY,  # noqa: F401
-                                PROVISIONAL_RATIO, RATIO_REFERENCE, STORED, TABLE_FILE,
-                                PatchValues, _key, contact_frame, load_table, pan_shear,
-                                pan_static, patch_coupling, patch_values, shear_ratios,
-                                table_entry)
+from .indentation_table import (PAN_SHEAR_SHARES, PLATE_DIRECTIONS,  # noqa: F401
+                                PROVISIONAL_ENTRY, PROVISIONAL_RATIO, RATIO_REFERENCE, STORED,
+                                TABLE_FILE, PatchValues, _key, contact_frame, load_table,
+                                pan_shear, pan_static, patch_matrix, patch_values,
+                                shear_ratios, table_entry)
 
 #: Frequency (Hz) of the dynamic stiffness the patch test reads: the middle of the 0.5-8 Hz
 #: band in which MB_shear is compared with FE. The foam's stiffness varies by < 3 % over
@@ -76,6 +76,8 @@ REST_SPEED_M_S = 1e-3
 #: Directions of the patch test, in the order of its joints: (key, slide or hinge).
 DIRECTIONS = (("normal", "slide"), ("lateral", "slide"), ("up", "slide"),
               ("roll", "hinge"), ("tilt", "hinge"), ("torsion", "hinge"))
+#: The places of the MB backrest plates' directions in :data:`DIRECTIONS`.
+PLATE_DIRECTION_INDEX = tuple([d for d, _ in DIRECTIONS].index(k) for k in PLATE_DIRECTIONS)
 #: A shape counts as touching the foam from this normal load (N) on.
 MIN_PATCH_LOAD_N = 1.0
 
@@ -269,7 +271,8 @@ def patch_scene(patch: list[PatchContact], foam: FoamParams | None = None, *,
         add_foam_backrest(frame, foam, contype=2, conaffinity=2, solref=FOAM_SOLREF)
         _indenters(world, actuator, patch)
     else:
-        from ..scene import BACKREST_PLATE_MASS_KG, CONTACT_SOLIMP, CONTACT_SOLREF
+        from ..scene import (BACKREST_PLATE_MASS_KG, CONTACT_SOLIMP, CONTACT_SOLREF,
+                             FRICTION_SOLREF)
         from .backrest import add_backrest_plates, add_plate_couplings
 
         back = ET.SubElement(world, "body", name="backrest", pos="0 0 0")
@@ -277,8 +280,13 @@ def patch_scene(patch: list[PatchContact], foam: FoamParams | None = None, *,
         _indenters(world, actuator, patch)
         contact = ET.SubElement(root, "contact")
         for p, pname in zip(plates.plates, names):
-            ET.SubElement(contact, "pair", geom1=p.shape, geom2=pname, condim="1",
-                          solref=CONTACT_SOLREF, solimp=CONTACT_SOLIMP)
+            # a plate that slides in its plane is held to the indenter by friction, as the
+            # foam is (the rig holds the indenter in-plane); a fixed plate is frictionless
+            mu = FoamParams().friction
+            grip = {"condim": "3", "friction": f"{mu:.9g} {mu:.9g} 0.005 0.0001 0.0001",
+                    "solreffriction": FRICTION_SOLREF} if p.in_plane else {"condim": "1"}
+            ET.SubElement(contact, "pair", geom1=p.shape, geom2=pname, solref=CONTACT_SOLREF,
+                          solimp=CONTACT_SOLIMP, **grip)
         add_plate_couplings(root, plates)
     return ET.tostring(root, encoding="unicode")
 
@@ -360,22 +368,19 @@ def _entry(posture: str, support: str, sim, foam: FoamParams) -> dict:
             "static_n": {"up": float(p.force_n @ p.up), "lateral": float(p.force_n @ lat)},
             "reaction_n": test.reaction[test.names.index(p.name), 0],
         }
-    couplings = []
-    for i in range(len(patch)):
-        for j in range(i + 1, len(patch)):
-            for key, k in (("normal", 0), ("tilt", 4)):  # the foam's cross terms that matter
-                couplings.append({"a": patch[i].name, "b": patch[j].name, "direction": key,
-                                  "stiffness_per_pa": float(test.stiffness[6 * i + k,
-                                                                           6 * j + k]) / e,
-                                  "damping_per_pa": float(test.damping[6 * i + k,
-                                                                       6 * j + k]) / e})
+    coupled = None
+    if len(patch) > 1:  # the foam couples the shapes: its whole matrix in the plates' directions
+        idx = [6 * i + k for i in range(len(patch)) for k in PLATE_DIRECTION_INDEX]
+        coupled = {"directions": list(PLATE_DIRECTIONS),
+                   "stiffness_per_pa": (test.stiffness[np.ix_(idx, idx)] / e).tolist(),
+                   "damping_per_pa": (test.damping[np.ix_(idx, idx)] / e).tolist()}
     m, d = sim.model, sim.data
     pan = {}
     for name, _part, _site in restraint_actuators(m):
         a = m.actuator(name).id
         pan[name[len("restraint_"):]] = [float(d.actuator_force[a]), float(d.actuator_length[a])]
     return {"young_modulus_pa": e, "frequency_hz": test.frequency_hz, "shapes": shapes,
-            "couplings": couplings, "pan_static": pan, "floor_static": floor_static(sim)}
+            "coupled": coupled, "pan_static": pan, "floor_static": floor_static(sim)}
 
 
 def measure_table(path, passes: int = 2, log=print) -> dict:

@@ -20,10 +20,10 @@ import numpy as np
 
 from ..names import RESTRAINT_POINTS
 
-__all__ = ["PAN_SHEAR_SHARES", "PROVISIONAL_ENTRY", "PROVISIONAL_RATIO", "PatchValues",
-           "RATIO_REFERENCE", "STORED", "TABLE_FILE", "contact_frame", "load_table",
-           "pan_shear", "pan_static", "patch_coupling", "patch_values", "shear_ratios",
-           "table_entry"]
+__all__ = ["PAN_SHEAR_SHARES", "PLATE_DIRECTIONS", "PROVISIONAL_ENTRY", "PROVISIONAL_RATIO",
+           "PatchValues", "RATIO_REFERENCE", "STORED", "TABLE_FILE", "contact_frame",
+           "load_table", "pan_shear", "pan_static", "patch_matrix", "patch_values",
+           "shear_ratios", "table_entry"]
 
 
 def contact_frame(normal: np.ndarray) -> np.ndarray:
@@ -43,6 +43,9 @@ PAN_SHEAR_SHARES = tuple(zip((point for point, part in RESTRAINT_POINTS if part 
                              (0.225, 0.225, 0.55)))
 #: The configuration whose face contact gives the foam's shear-to-normal ratio of the pan.
 RATIO_REFERENCE = ("erect", "high")
+#: The directions of an MB backrest plate's joints: along the normal, up and lateral in the
+#: contact plane, and the tilt about up.
+PLATE_DIRECTIONS = ("normal", "up", "lateral", "tilt")
 #: The patch test's keys stored per shape: stiffness and damping per direction.
 STORED = ("normal", "tilt", "up", "lateral", "torsion")
 
@@ -106,14 +109,21 @@ def patch_values(posture: str, support: str, young_modulus_pa: float,
     return out
 
 
-def patch_coupling(posture: str, support: str, young_modulus_pa: float,
-                   table: dict | None = None) -> list[tuple[str, str, str, float, float]]:
-    """The foam's couplings of two patch shapes in one direction (``normal`` or ``tilt``; the
-    cross terms between a normal and a tilt are below 7 % of the diagonal and left out):
-    (shape a, shape b, direction, stiffness N/m or N.m/rad, damping) at ``young_modulus_pa``."""
-    e = table_entry(posture, support, table)
-    return [(c["a"], c["b"], c["direction"], c["stiffness_per_pa"] * young_modulus_pa,
-             c["damping_per_pa"] * young_modulus_pa) for c in e.get("couplings", [])]
+def patch_matrix(posture: str, support: str, young_modulus_pa: float, table: dict | None = None
+                 ) -> tuple[np.ndarray, np.ndarray] | None:
+    """Where two or more shapes rest on the foam, the foam's whole stiffness and damping
+    matrices over the shapes (in :func:`patch_values`' order) and :data:`PLATE_DIRECTIONS`
+    (N/m, N/rad, N.m/rad; N.s/m ...), at the shapes' capsule centres, scaled to
+    ``young_modulus_pa``; else None."""
+    coupled = table_entry(posture, support, table).get("coupled")
+    if coupled is None:
+        return None
+    if tuple(coupled["directions"]) != PLATE_DIRECTIONS:
+        raise ValueError(f"the table's coupled directions {coupled['directions']} are not "
+                         f"{PLATE_DIRECTIONS}: regenerate it "
+                         "(python -m seatmodel.seat.indentation)")
+    return (np.array(coupled["stiffness_per_pa"]) * young_modulus_pa,
+            np.array(coupled["damping_per_pa"]) * young_modulus_pa)
 
 
 def pan_static(posture: str, support: str, table: dict | None = None) -> dict:

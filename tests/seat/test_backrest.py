@@ -10,7 +10,8 @@ from seatmodel.interface import OUTPUT_NAMES
 from seatmodel.scene import BACKREST_HEIGHT_M, build_scene
 from seatmodel.seat.backrest import backrest_plates
 from seatmodel.seat.foam import FoamParams
-from seatmodel.seat.indentation import contact_patch, fitted_layout, patch_test
+from seatmodel.seat.indentation import (PLATE_DIRECTION_INDEX, contact_patch, fitted_layout,
+                                        patch_test)
 from seatmodel.simulator import Simulator
 
 #: The MB plates sit on hard contacts in series with their springs: 1-4 % softer, and the
@@ -18,6 +19,10 @@ from seatmodel.simulator import Simulator
 #: low, erect / middle), up to 13 % to the small tilt damping (tens of N.m.s/rad).
 SERIES_TOLERANCE = 0.05
 TILT_DAMPING_TOLERANCE = 0.15
+#: Where two shapes rest on the foam, the plates hold the indenters in-plane by friction, as the
+#: foam does; the friction contact in series softens the in-plane terms by 10-14 % (measured,
+#: erect / middle and slouched / low).
+IN_PLANE_TOLERANCE = 0.15
 
 
 def _whole_back(test, patch):
@@ -53,30 +58,36 @@ def test_mb_backrest_has_the_foams_support_under_the_occupants_patch(posture, su
     foam = patch_test(patch, FoamParams(height_m=BACKREST_HEIGHT_M[support], young_modulus_pa=e))
     mb = patch_test(patch, plates=backrest_plates(posture, support, e,
                                                   fitted_layout(posture, support)))
+    tol_k = SERIES_TOLERANCE if len(patch) == 1 else IN_PLANE_TOLERANCE
     for name in foam.names:  # per shape: compression and tilt about the vertical
         for key in ("normal", "tilt"):
             assert mb.value(name, key) == pytest.approx(foam.value(name, key),
-                                                        rel=SERIES_TOLERANCE), (name, key)
+                                                        rel=tol_k), (name, key)
             tol = TILT_DAMPING_TOLERANCE if key == "tilt" else SERIES_TOLERANCE
             assert mb.value(name, key, "damping") == pytest.approx(
                 foam.value(name, key, "damping"), rel=tol), (name, key)
         # the same load on the same shape
         i = foam.names.index(name)
         assert mb.reaction[i, 0] == pytest.approx(foam.reaction[i, 0], rel=5e-3)
-    if len(patch) == 2:  # the foam's coupling of two shapes, of their normals and tilts
-        # (the tilts' coupling, through the plates' contacts in series: 5.5 % weaker, erect /
-        # middle, measured)
-        for k, tol in ((0, SERIES_TOLERANCE), (4, 2 * SERIES_TOLERANCE)):
-            assert mb.stiffness[k, 6 + k] == pytest.approx(foam.stiffness[k, 6 + k],
-                                                           rel=tol), k
+    if len(patch) > 1:
+        # the foam couples the shapes: the plates slide in-plane too, and over the plates'
+        # directions (normal, up, lateral, tilt of each shape) the MB backrest has the foam's
+        # whole matrix: every term above a tenth of its diagonals' geometric mean within
+        # IN_PLANE_TOLERANCE (the plates' friction contacts in series soften it)
+        idx = [6 * i + k for i in range(len(patch)) for k in PLATE_DIRECTION_INDEX]
+        k_foam, k_mb = (t.stiffness[np.ix_(idx, idx)] for t in (foam, mb))
+        scale = np.sqrt(np.outer(np.diag(k_foam), np.diag(k_foam)))
+        big = np.abs(k_foam) > 0.1 * scale
+        assert np.count_nonzero(big & ~np.eye(len(idx), dtype=bool)) >= 10  # cross terms
+        assert np.all(np.abs(k_mb - k_foam)[big] < IN_PLANE_TOLERANCE * np.abs(k_foam)[big])
+        assert np.all(np.abs(k_mb - k_foam)[~big] < 0.05 * scale[~big])
     # the back as a whole: normal stiffness and tilt about the lateral and the vertical axis
     k_foam, k_mb = _whole_back(foam, patch), _whole_back(mb, patch)
     for k in range(3):
-        assert k_mb[k, k] == pytest.approx(k_foam[k, k], rel=SERIES_TOLERANCE), k
-    # frictionless plates: the back's in-plane support is MB_shear's restraints, not theirs
-    for name in mb.names:
-        for key in ("up", "lateral", "torsion"):
-            assert abs(mb.value(name, key)) < 0.01 * foam.value(name, key), (name, key)
+        assert k_mb[k, k] == pytest.approx(k_foam[k, k], rel=tol_k), k
+    if len(patch) == 1:  # a fixed, frictionless plate: the in-plane support is MB_shear's
+        for key in ("up", "lateral", "torsion"):  # restraints', not the plate's
+            assert abs(mb.value(patch[0].name, key)) < 0.01 * foam.value(patch[0].name, key)
 
 
 def _settled(contact_model, posture, support):

@@ -87,10 +87,13 @@ def test_every_configuration_has_a_patch_with_physical_numbers():
             assert k["normal"] > max(k["up"], k["lateral"]) > 0.0, (key, name)
             assert k["tilt"] > 0.0 and k["torsion"] > 0.0, (key, name)
             assert all(v > 0.0 for v in s["damping_per_pa"].values()), (key, name)
-        for c in e["couplings"]:  # a positive semi-definite pair
-            ka = e["shapes"][c["a"]]["stiffness_per_pa"]["normal"]
-            kb = e["shapes"][c["b"]]["stiffness_per_pa"]["normal"]
-            assert c["stiffness_per_pa"] ** 2 < ka * kb, key
+        if len(e["shapes"]) > 1:  # the foam's coupled matrix: symmetric, positive definite
+            k = np.array(e["coupled"]["stiffness_per_pa"])
+            assert k.shape == (4 * len(e["shapes"]),) * 2, key
+            assert np.allclose(k, k.T, rtol=0.0, atol=0.05 * np.max(np.abs(k))), key
+            assert np.min(np.linalg.eigvalsh(0.5 * (k + k.T))) > 0.0, key
+        else:
+            assert e["coupled"] is None, key
 
 
 def test_pan_shear_is_the_pans_cushion_times_the_foams_ratio():
