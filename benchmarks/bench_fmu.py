@@ -115,22 +115,23 @@ def fmpy_raw_us(unzip_dir: str, contact_model: str, acc: np.ndarray) -> float:
     return us
 
 
-def simulate_us(contact_model: str, acc: np.ndarray, repeat: int) -> float:
-    """``seatmodel.simulate`` per 1 ms step: (long - short run) / extra steps, best of
-    ``repeat``."""
+def simulate_us(contact_model: str, acc: np.ndarray, repeat: int,
+                parameters: dict | None = None) -> float:
+    """``seatmodel.simulate`` per 1 ms step (``parameters``: e.g. posture and backrest
+    support): (long - short run) / extra steps, best of ``repeat``."""
     from seatmodel.simulator import simulate
 
     n = acc.shape[0] + 1
     t = np.arange(n) * 1e-3
     u = np.vstack([acc, acc[-1:]])
     n_short = min(2001, n // 4)
-    simulate(t[:n_short], u[:n_short], contact_model)  # the model files and core, once
+    simulate(t[:n_short], u[:n_short], contact_model, parameters)  # model files and core, once
     best = np.inf
     for _ in range(repeat):
         t0 = time.perf_counter()
-        simulate(t, u, contact_model)
+        simulate(t, u, contact_model, parameters)
         t1 = time.perf_counter()
-        simulate(t[:n_short], u[:n_short], contact_model)
+        simulate(t[:n_short], u[:n_short], contact_model, parameters)
         t2 = time.perf_counter()
         best = min(best, ((t1 - t0) - (t2 - t1)) / (n - n_short) * 1e6)
     return best
