@@ -723,10 +723,11 @@ RESTRAINTS_OF = {"MB_shear": _shear_restraints, "FE": _pan_shear_restraints,
 
 def _restraints(actuator: ET.Element, bodies: dict[str, ET.Element], seat: SeatBodies,
                 layout: OccupantLayout, config: ModelConfig, tuning: ModelTuning,
-                backrest: BackrestPlates | None
+                backrest: BackrestPlates | None = None
                 ) -> list[tuple[str, str, str, np.ndarray, np.ndarray]]:
     """Adds the contact model's restraint springs (a site pair and an affine actuator each);
-    returns them as :attr:`SceneInfo.restraints`."""
+    returns them as :attr:`SceneInfo.restraints`. A back restraint whose plate in
+    ``backrest`` slides in-plane is restrained to that plate, else to the seat part."""
     sliding = {} if backrest is None else {p.name: p for p in backrest.plates if p.in_plane}
     out = []
     for spec in RESTRAINTS_OF[config.contact_model](config, tuning, layout):

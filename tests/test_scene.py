@@ -104,10 +104,16 @@ def test_cushions_share_the_tunings_pan_and_put_a_plate_under_each_back_patch_sh
     bodies = seat.backrest.findall("body")
     assert [b.get("name") for b in bodies] == [f"back_{n}" for n in patch]
     assert {plate_of[n] for n in patch} == {b.get("name") for b in bodies}
-    for b in bodies:  # two shapes on the foam: slides along the normal, up and lateral, tilt
+    for b in bodies:  # two shapes on the foam: slides along the normal, up and lateral; the
+        # tilt hinge on the plate's face, a body of its own; the plate's mass shared by the two
         assert [(j.get("type"), j.get("axis")) for j in b.findall("joint")] == [
-            ("slide", "0 0 1"), ("slide", "1 0 0"), ("slide", "0 -1 0"), ("hinge", "1 0 0")]
-        assert float(b.find("inertial").get("mass")) == scene.BACKREST_PLATE_MASS_KG
+            ("slide", "0 0 1"), ("slide", "1 0 0"), ("slide", "0 -1 0")]
+        face = b.find("body")
+        assert face.get("name") == f"{b.get('name')}_face" and face.find("geom") is not None
+        assert [(j.get("type"), j.get("axis")) for j in face.findall("joint")] == [
+            ("hinge", "1 0 0")]
+        assert sum(float(i.get("mass")) for i in b.iter("inertial")) == \
+            scene.BACKREST_PLATE_MASS_KG
     # the foam's coupled matrix over the 8 plate joints: its stiffness modes and the modes of
     # its damping's off-diagonal part, each a fixed tendon over every plate joint
     assert all(len(c.joints) == 8 for c in backrest.couplings)
