@@ -58,7 +58,10 @@ def test_the_built_model_has_the_tables_names(cm, posture, support):
             assert list(m.jnt_axis[m.joint(j).id]) == [float(k == axis) for k in range(3)]
     named = {n for n in _all(m, "joint", "njnt") if n}
     occupant = {j for js in names.SEGMENT_JOINTS.values() for j in js}
-    plates = {n for n in named if n.endswith(("_tz", "_tilt")) and n not in occupant}  # cushions
+    # cushion plates: a normal slide and a tilt, where the backrest's plates slide in-plane
+    # also an up and a lateral slide
+    plates = {n for n in named if n.endswith(("_tz", "_tilt", "_up", "_lat"))
+              and n not in occupant}
     assert named == occupant | plates | {names.BASE_JOINT, names.OCCUPANT_JOINT}
     assert m.body(m.joint(names.BASE_JOINT).bodyid[0]).name == names.SEAT_BASE
     assert m.body(m.joint(names.OCCUPANT_JOINT).bodyid[0]).name == names.OCCUPANT_ROOT

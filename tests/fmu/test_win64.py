@@ -168,8 +168,15 @@ def test_win64_runs_each_contact_model_like_linux64(hosts, fmu_dir, wine_env, vr
         a, b = lin[cm][:, 1:], win[cm][:, 1:]
         assert a.shape == b.shape == (N_STEPS + 1, len(outs))
         np.testing.assert_array_equal(lin[cm][:, 0], win[cm][:, 0])  # the times
-        # t = 0: the shipped settled state, the same model: the same numbers
-        np.testing.assert_array_equal(a[0], b[0])
+        # t = 0: the shipped settled state, the same model: the same numbers for the MB
+        # models; FE's t = 0 goes through MuJoCo's constraint solver on the foam (elliptic
+        # cones, flex), where the two MuJoCo builds (MSVC and gcc) round differently: at the
+        # state settled 2026-12-18 by up to 2.3e-13 (m/s2, N; measured), at the one before
+        # not at all
+        if cm == 3:
+            np.testing.assert_allclose(a[0], b[0], rtol=0.0, atol=1e-12)
+        else:
+            np.testing.assert_array_equal(a[0], b[0])
         rms = np.sqrt(np.mean(a**2, axis=0))
         diff = np.abs(a - b).max(axis=0)
         nudge_diff = np.abs(a - ulp_runs[cm][:, 1:]).max(axis=0)
