@@ -375,6 +375,15 @@ FIDELITY_CASES = tuple((f"{p} / {s}", p, s, REFERENCE_RMS)
     ("erect / high, 1.0 m/s²", "erect", "high", 1.0),)
 
 
+def _in_parallel(function: Callable, items: Sequence) -> list:
+    """``[function(item) for item in items]`` for independent items: one process each, as
+    many at a time as there are cores, results in the order of ``items``."""
+    from concurrent.futures import ProcessPoolExecutor
+
+    with ProcessPoolExecutor(max_workers=os.cpu_count() or 1) as pool:
+        return list(pool.map(function, items))
+
+
 def _fidelity_case(case: tuple[str, str, float]) -> dict:
     """:func:`fidelity` of one (posture, support, rms) case."""
     posture, support, rms = case
@@ -385,13 +394,9 @@ def _fidelity_case(case: tuple[str, str, float]) -> dict:
 def fidelity_report(cases=FIDELITY_CASES, log: Callable[[str], None] = print) -> str:
     """The fidelity table (markdown) of ``cases``, with which configurations the factors
     were identified on."""
-    from concurrent.futures import ProcessPoolExecutor
-
     for label, *_ in cases:
         log(f"fidelity: {label}")
-    # the cases are independent: one process each, as many at a time as there are cores
-    with ProcessPoolExecutor(max_workers=os.cpu_count() or 1) as pool:
-        results = list(pool.map(_fidelity_case, [case[1:] for case in cases]))
+    results = _in_parallel(_fidelity_case, [case[1:] for case in cases])
     rows = [(case[0], result) for case, result in zip(cases, results)]
     ident = " and ".join(f"{p} / {s}" for p, s in IDENTIFIED_ON)
     own = " and ".join(f"{p} / {s}" for p, s in OWN_FACTORS_ON)
@@ -426,13 +431,8 @@ def main(argv: Sequence[str] | None = None) -> None:
         Path(args.fidelity).write_text(text)
         print(text)
         return
-    # the fits are independent: one process each, as many at a time as there are cores
-    from concurrent.futures import ProcessPoolExecutor
-
-    with ProcessPoolExecutor(max_workers=os.cpu_count() or 1) as pool:
-        jobs = [pool.submit(_fit_on, IDENTIFIED_ON)]
-        jobs += [pool.submit(_fit_on, (configuration,)) for configuration in OWN_FACTORS_ON]
-        shared, *own = [job.result() for job in jobs]
+    shared, *own = _in_parallel(_fit_on, [IDENTIFIED_ON,
+                                          *((configuration,) for configuration in OWN_FACTORS_ON)])
     path = resources.files("seatmodel").joinpath("data", "calibrated", RECORD_FILE)
     path.write_text(json.dumps(fit_record(shared, own), indent=1) + "\n")
     for fit in (shared, *own):

@@ -152,8 +152,10 @@ def backrest_plates(posture: str, support: str, young_modulus_pa: float, layout,
     else:
         k, c = (_at_surface(m, [v.radius_m for v in values]) for m in coupled)
         couplings = _couplings([v.name for v in values], k, c)
-        own = [(0.0, c[n * i, n * i], 0.0, c[n * i + 3, n * i + 3], c[n * i + 1, n * i + 1],
-                c[n * i + 2, n * i + 2]) for i in range(len(values))]
+        # the damping's diagonal on each plate's joints (the tendons carry the stiffness)
+        damping = dict(zip(PLATE_DIRECTIONS, np.diag(c).reshape(len(values), n).T))
+        own = [(0.0, damping["normal"][i], 0.0, damping["tilt"][i], damping["up"][i],
+                damping["lateral"][i]) for i in range(len(values))]
         # the plates' static deflection under the shapes' loads (into the backrest) and the
         # in-plane forces the back carries on them
         force = np.zeros(n * len(values))
